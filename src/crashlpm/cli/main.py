@@ -29,6 +29,8 @@ COMMANDS: dict[str, str] = {
     "predict": "predict",
     "modal": "modal",
     "bench": "bench",
+    "batch": "batch",
+    "catalog": "catalog",
 }
 
 

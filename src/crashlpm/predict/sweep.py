@@ -42,6 +42,18 @@ def _values(v, name: str) -> list[float]:
     return out
 
 
+def _points(points) -> list[tuple[float, float]]:
+    try:
+        pairs = [tuple(p) for p in points]
+    except TypeError:
+        raise InputError(f"points must be (mass_kg, speed_kmh) pairs, got {points!r}") from None
+    if not pairs or any(len(p) != 2 for p in pairs):
+        raise InputError("points must be a non-empty list of (mass_kg, speed_kmh) pairs")
+    masses = _values([p[0] for p in pairs], "points: mass_kg")
+    speeds = _values([p[1] for p in pairs], "points: speed_kmh")
+    return list(zip(masses, speeds))
+
+
 def _scalar(v, name: str, *, positive: bool) -> float | None:
     if v is None:
         return None
@@ -143,7 +155,8 @@ def _run_checks(run: _Run, res):
     return metrics, metrics2, warn, extrap, float(res.t[i_max])
 
 
-def predict(fit, *, speeds_kmh, masses_kg=None, extrapolation: str | None = None,
+def predict(fit, *, speeds_kmh=None, masses_kg=None, points=None,
+            extrapolation: str | None = None,
             speed2_kmh: float | None = None, mass2_kg: float | None = None,
             duration_s: float | None = None, scheme: str | None = None,
             dt_s: float | None = None, crush_limit_m: float | None = None) -> Prediction:
@@ -159,6 +172,9 @@ def predict(fit, *, speeds_kmh, masses_kg=None, extrapolation: str | None = None
     masses_kg : float or sequence of float, optional
         Masses of the first body, kg (default: the fit's). With several
         speeds and masses every combination is run (mass-major).
+    points : sequence of (mass_kg, speed_kmh) pairs, optional
+        Instead of ``speeds_kmh`` and ``masses_kg``: the runs as given, in
+        order (a random or Latin-hypercube sample of a parameter study).
     extrapolation : {"linear-floor", "linear", "hold"}, optional
         Rule beyond the piecewise lines' ends (default
         :data:`~crashlpm.predict.rules.DEFAULT_EXTRAPOLATION`).
@@ -190,8 +206,17 @@ def predict(fit, *, speeds_kmh, masses_kg=None, extrapolation: str | None = None
 
     fi = fit if isinstance(fit, FitInput) else load_fit(fit)
     rule = check_rule(DEFAULT_EXTRAPOLATION if extrapolation is None else extrapolation)
-    speeds = _values(speeds_kmh, "speeds_kmh")
-    masses = _values([fi.mass_kg] if masses_kg is None else masses_kg, "masses_kg")
+    if points is not None:
+        if speeds_kmh is not None or masses_kg is not None:
+            raise InputError("give either points or speeds_kmh/masses_kg, not both")
+        grid = _points(points)
+        masses = [m for m, _ in grid]
+    else:
+        if speeds_kmh is None:
+            raise InputError("speeds_kmh is missing: give at least one speed")
+        speeds = _values(speeds_kmh, "speeds_kmh")
+        masses = _values([fi.mass_kg] if masses_kg is None else masses_kg, "masses_kg")
+        grid = [(m, v) for m in masses for v in speeds]
     model = fi.model
     m2, v2 = _second_body(model, fi, mass2_kg, speed2_kmh)
     scheme = fi.scheme if scheme is None else scheme
@@ -203,7 +228,6 @@ def predict(fit, *, speeds_kmh, masses_kg=None, extrapolation: str | None = None
 
     ends = line_ends(model, fi.parameters)
     engine, ep, erule = engine_setup(model, fi.parameters, rule)
-    grid = [(m, v) for m in masses for v in speeds]
     n = len(grid)
     P = np.tile(engine.vector(ep), (n, 1))
     kw: dict[str, Any] = {}

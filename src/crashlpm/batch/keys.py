@@ -1,0 +1,178 @@
+"""The keys a batch manifest may hold, each with the check of its value.
+
+``[[fit]]`` (and ``[defaults]``) keys are the ``fit`` command's options
+with underscores, plus a fit's predictions; ``[[study]]`` keys describe a
+parameter study. Every check returns the value as the tasks use it, or
+raises :class:`ValueError` with what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+__all__ = ["FIT_KEYS", "STUDY_KEYS"]
+
+
+def _str(v):
+    if not isinstance(v, str) or not v.strip():
+        raise ValueError(f"expected a non-empty string, got {v!r}")
+    return v
+
+
+def _int(v):
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError(f"expected an integer, got {v!r}")
+    return v
+
+
+def _number(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise ValueError(f"expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _positive(v):
+    x = _number(v)
+    if x <= 0:
+        raise ValueError(f"expected a positive number, got {v!r}")
+    return x
+
+
+def _bool(v):
+    if not isinstance(v, bool):
+        raise ValueError(f"expected true or false, got {v!r}")
+    return v
+
+
+def _channel(v):
+    if isinstance(v, bool) or not isinstance(v, (int, str)) or v == "":
+        raise ValueError(f"expected a channel number or name, got {v!r}")
+    return v
+
+
+def _choice(*names):
+    def check(v):
+        if v not in names:
+            raise ValueError(f"expected one of {', '.join(map(repr, names))}, got {v!r}")
+        return v
+    return check
+
+
+def _table(value_check):
+    def check(v):
+        if not isinstance(v, dict):
+            raise ValueError(f"expected a table, got {v!r}")
+        out = {}
+        for k, x in v.items():
+            try:
+                out[str(k)] = value_check(x)
+            except ValueError as exc:
+                raise ValueError(f"{k}: {exc}") from None
+        return out
+    return check
+
+
+def _pair(v):
+    if not isinstance(v, list) or len(v) != 2:
+        raise ValueError(f"expected [LOWER, UPPER], got {v!r}")
+    lo, hi = _number(v[0]), _number(v[1])
+    if not lo < hi:
+        raise ValueError(f"expected LOWER < UPPER, got {v!r}")
+    return [lo, hi]
+
+
+def _setting(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise ValueError(f"expected a number or a string, got {v!r}")
+    return _number(v) if isinstance(v, float) else v
+
+
+def _option(v):
+    if not isinstance(v, (int, float, str, bool)):
+        raise ValueError(f"expected a number, string or boolean, got {v!r}")
+    return v
+
+
+def _window(v):
+    if isinstance(v, str):
+        return _str(v)
+    return _pair(v)
+
+
+def _positive_list(v):
+    if not isinstance(v, list) or not v:
+        raise ValueError(f"expected a non-empty list of numbers, got {v!r}")
+    return [_positive(x) for x in v]
+
+
+def _axis(v):
+    """A study axis: a list of values, or ``{min, max}`` (``n`` values on a grid)."""
+    if isinstance(v, list):
+        return {"values": _positive_list(v)}
+    if not isinstance(v, dict):
+        raise ValueError(f"expected a list of values or {{min = .., max = .., n = ..}}, got {v!r}")
+    extra = set(v) - {"min", "max", "n"}
+    if extra or "min" not in v or "max" not in v:
+        raise ValueError(f"expected {{min = .., max = .., n = ..}}, got {v!r}")
+    lo, hi = _positive(v["min"]), _positive(v["max"])
+    if not lo < hi:
+        raise ValueError(f"expected min < max, got {v!r}")
+    out: dict[str, Any] = {"min": lo, "max": hi}
+    if "n" in v:
+        n = _int(v["n"])
+        if n < 2:
+            raise ValueError(f"n must be at least 2, got {n}")
+        out["n"] = n
+    return out
+
+
+#: keys of a ``[[fit]]`` entry (and of ``[defaults]``) -> value check
+FIT_KEYS: dict[str, Callable[[Any], Any]] = {
+    "name": _str,
+    "path": _str,
+    "channel": _channel,
+    "channel2": _channel,
+    "unit": _choice("g", "m/s2"),
+    "mass_kg": _positive,
+    "speed_kmh": _positive,
+    "mass2_kg": _positive,
+    "speed2_kmh": _number,
+    "filter": _str,
+    "model": _str,
+    "breakpoints": _int,
+    "unloading": _choice("none", "plastic"),
+    "barrier_contact": _choice("compression", "bilateral"),
+    "options": _table(_option),
+    "optimizer": _str,
+    "seed": _int,
+    "settings": _table(_setting),
+    "objective": _str,
+    "weights": _table(_number),
+    "window": _window,
+    "bounds": _table(_pair),
+    "fix": _table(_number),
+    "free_line_ends": _bool,
+    "scheme": _choice("verlet", "euler-seed", "rk4"),
+    "predict_speeds_kmh": _positive_list,
+    "predict_masses_kg": _positive_list,
+    "extrapolation": _choice("linear-floor", "linear", "hold"),
+}
+
+#: keys of a ``[[study]]`` entry -> value check
+STUDY_KEYS: dict[str, Callable[[Any], Any]] = {
+    "name": _str,
+    "fit": _str,
+    "fit_file": _str,
+    "speeds_kmh": _axis,
+    "masses_kg": _axis,
+    "sample": _choice("grid", "random", "lhs"),
+    "n": _int,
+    "seed": _int,
+    "extrapolation": _choice("linear-floor", "linear", "hold"),
+    "mass2_kg": _positive,
+    "speed2_kmh": _number,
+    "metric": _str,
+    "plot": _str,
+    "chunk": _int,
+}

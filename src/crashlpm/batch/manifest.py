@@ -1,0 +1,380 @@
+"""Batch manifests (spec section 8): TOML in, a checked list of tasks out.
+
+A manifest has a ``[defaults]`` table and ``[[fit]]`` entries whose keys
+are the ``fit`` command's options (``name``, ``path``, ``channel``,
+``model``, ``optimizer``, ``seed``, ...), spelt with underscores. A fit
+entry may also ask for predictions (``predict_speeds_kmh``,
+``predict_masses_kg``). ``[[study]]`` entries are parameter studies: one
+fit (of this manifest, or a fit file) run over a grid or a random sample of
+speeds and masses.
+
+Everything is checked before any work starts; a wrong key, type or value
+raises :class:`~crashlpm.errors.FormatError` naming the manifest, the entry
+and, where it can be found, the line.
+
+>>> text = '''
+... [defaults]
+... model = "kelvin-linear"
+... [[fit]]
+... name = "demo"
+... path = "embedded:demo"
+... channel = 1
+... '''
+>>> m = parse_manifest(text, path="m.toml")
+>>> [(t.kind, t.name) for t in m.tasks]
+[('fit', 'demo')]
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import FormatError
+from .keys import FIT_KEYS, STUDY_KEYS
+
+__all__ = ["Task", "Manifest", "read_manifest", "parse_manifest", "FIT_KEYS", "STUDY_KEYS"]
+
+
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
+DEFAULT_CHUNK = 100
+
+
+# ---------------------------------------------------------------- tasks
+@dataclass(frozen=True)
+class Task:
+    """One unit of work of a batch: a fit, a prediction or a chunk of a study.
+
+    Attributes
+    ----------
+    kind : {"fit", "predict", "study"}
+    name : str
+        Unique within its catalog table (``fits`` or ``predictions``).
+    config : dict
+        Everything the task needs, JSON-ready (absolute paths).
+    config_hash : str
+        SHA-256 of ``config`` (and of the fit a dependent task uses): the
+        catalog reruns a done task whose hash changed.
+    fit : str or None
+        The manifest fit a prediction or study chunk depends on.
+    points : tuple of (mass_kg or None, speed_kmh)
+        A study chunk's runs (``None``: the fit's mass).
+    study : str or None
+        The study a chunk belongs to; ``index0`` its first point's index.
+    """
+
+    kind: str
+    name: str
+    config: dict
+    config_hash: str
+    fit: str | None = None
+    points: tuple = ()
+    study: str | None = None
+    index0: int = 0
+
+    @property
+    def table(self) -> str:
+        return "fits" if self.kind == "fit" else "predictions"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parameter study of a manifest (its points are in its chunk tasks)."""
+
+    name: str
+    fit: str | None
+    metric: str
+    plot: Path
+    sample: str
+    n_points: int
+    config: dict = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Manifest:
+    """A read manifest: its tasks (fits first) and studies."""
+
+    path: Path
+    tasks: tuple[Task, ...]
+    studies: tuple[Study, ...]
+
+    def fits(self) -> list[Task]:
+        return [t for t in self.tasks if t.kind == "fit"]
+
+
+def config_hash(obj: Any) -> str:
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+# ---------------------------------------------------------------- locating lines
+class _Lines:
+    """Line numbers of ``[[fit]]`` entries and their keys, for messages."""
+
+    def __init__(self, text: str) -> None:
+        self.lines = text.splitlines()
+        self.heads: dict[str, list[int]] = {}
+        head = re.compile(r"^\s*\[\[\s*([A-Za-z_]+)\s*\]\]|^\s*\[\s*([A-Za-z_]+)\s*\]")
+        for i, line in enumerate(self.lines):
+            m = head.match(line)
+            if m:
+                self.heads.setdefault(m.group(1) or m.group(2), []).append(i)
+
+    def line(self, section: str, index: int, key: str | None = None) -> int | None:
+        starts = self.heads.get(section, [])
+        if index >= len(starts):
+            return None
+        start = starts[index]
+        if key is None:
+            return start + 1
+        every = sorted(i for v in self.heads.values() for i in v)
+        end = next((i for i in every if i > start), len(self.lines))
+        pat = re.compile(rf"^\s*{re.escape(key)}\s*=|^\s*\"{re.escape(key)}\"\s*=")
+        for i in range(start + 1, end):
+            if pat.match(self.lines[i]):
+                return i + 1
+        return start + 1
+
+
+# ---------------------------------------------------------------- parsing
+def read_manifest(path) -> Manifest:
+    """Read and check the manifest at ``path`` (see :func:`parse_manifest`)."""
+    p = Path(path)
+    if not p.is_file():
+        raise FormatError("no such manifest file" if not p.exists() else "not a file", path=p)
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FormatError(f"not UTF-8 text (byte {exc.start})", path=p) from None
+    return parse_manifest(text, path=p)
+
+
+def parse_manifest(text: str, *, path) -> Manifest:
+    """Parse manifest ``text``; relative paths are taken from ``path``'s folder.
+
+    Raises
+    ------
+    FormatError
+        Bad TOML, unknown keys, wrong types or values, duplicate names, a
+        study whose fit is not in the manifest, or a test path that does
+        not exist (with the line where it can be found).
+    """
+    path = Path(path)
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        m = re.search(r"line (\d+)", str(exc))
+        raise FormatError(f"not valid TOML: {exc}", path=path,
+                          line=int(m.group(1)) if m else None) from None
+    lines = _Lines(text)
+    base = path.resolve().parent
+
+    def fail(msg, section=None, index=0, key=None):
+        ln = lines.line(section, index, key) if section else None
+        raise FormatError(msg, path=path, line=ln)
+
+    extra = set(doc) - {"defaults", "fit", "study"}
+    if extra:
+        fail(f"unknown table(s) {', '.join(sorted(extra))} (expected [defaults], [[fit]], "
+             "[[study]])")
+    defaults = doc.get("defaults", {})
+    if not isinstance(defaults, dict):
+        fail("[defaults] must be a table")
+    fits = doc.get("fit", [])
+    studies = doc.get("study", [])
+    if not isinstance(fits, list) or not isinstance(studies, list):
+        fail("fit and study must be arrays of tables: write [[fit]] and [[study]]")
+    if not fits and not studies:
+        fail("the manifest has no [[fit]] and no [[study]] entries: nothing to do")
+
+    def check(entry, keys, section, index, label):
+        if not isinstance(entry, dict):
+            fail(f"{label}: expected a table", section, index)
+        out = {}
+        for k, v in entry.items():
+            if k not in keys:
+                near = _near(k, keys)
+                fail(f"{label}: unknown key {k!r}{near}", section, index, k)
+            try:
+                out[k] = keys[k](v)
+            except ValueError as exc:
+                fail(f"{label}: {k}: {exc}", section, index, k)
+        return out
+
+    dflt = check(defaults, FIT_KEYS, "defaults", 0, "[defaults]")
+    if "name" in dflt:
+        fail("[defaults]: name cannot have a default (every fit has its own)", "defaults", 0,
+             "name")
+    tasks: list[Task] = []
+    fit_cfg: dict[str, dict] = {}
+    for i, entry in enumerate(fits):
+        label = f"[[fit]] {i + 1}"
+        e = check(entry, FIT_KEYS, "fit", i, label)
+        for req in ("name", "path"):
+            if req not in e and req not in dflt:
+                fail(f"{label}: {req} is missing", "fit", i)
+        cfg = {**dflt, **e}
+        name = cfg["name"]
+        label = f"[[fit]] {i + 1} ({name!r})"
+        if not _NAME.match(name):
+            fail(f"{label}: name may hold letters, digits, '_', '.' and '-' only",
+                 "fit", i, "name")
+        if name in fit_cfg:
+            fail(f"{label}: the name is already used by another fit", "fit", i, "name")
+        cfg["path"] = _test_path(cfg["path"], base,
+                                 lambda msg: fail(f"{label}: path: {msg}", "fit", i, "path"))
+        _check_model(cfg, lambda msg, key: fail(f"{label}: {msg}", "fit", i, key))
+        fit_cfg[name] = cfg
+        fit_task = Task("fit", name, cfg, config_hash(_fit_part(cfg)))
+        tasks.append(fit_task)
+    for t in list(tasks):
+        cfg = t.config
+        if "predict_speeds_kmh" in cfg:
+            pcfg = {"fit": t.name, "speeds_kmh": cfg["predict_speeds_kmh"],
+                    "masses_kg": cfg.get("predict_masses_kg"),
+                    "extrapolation": cfg.get("extrapolation")}
+            tasks.append(Task("predict", f"{t.name}/predict", pcfg,
+                              config_hash([pcfg, t.config_hash]), fit=t.name))
+        elif "predict_masses_kg" in cfg:
+            fail(f"[[fit]] {t.name!r}: predict_masses_kg needs predict_speeds_kmh")
+
+    out_studies = []
+    seen = set()
+    for i, entry in enumerate(studies):
+        label = f"[[study]] {i + 1}"
+        e = check(entry, STUDY_KEYS, "study", i, label)
+        if "name" not in e:
+            fail(f"{label}: name is missing", "study", i)
+        name = e["name"]
+        label = f"[[study]] {i + 1} ({name!r})"
+        if not _NAME.match(name) or name in seen:
+            fail(f"{label}: the name must be unique and hold letters, digits, '_', '.', '-'",
+                 "study", i, "name")
+        seen.add(name)
+        study, chunks = _study(e, label, base, fit_cfg, tasks,
+                               lambda msg, key=None: fail(f"{label}: {msg}", "study", i, key))
+        out_studies.append(study)
+        tasks.extend(chunks)
+    return Manifest(path=path, tasks=tuple(tasks), studies=tuple(out_studies))
+
+
+def _fit_part(cfg: Mapping[str, Any]) -> dict:
+    """The keys that change a fit's result (not its predictions)."""
+    return {k: v for k, v in cfg.items()
+            if k not in ("predict_speeds_kmh", "predict_masses_kg", "extrapolation")}
+
+
+def _near(key: str, keys) -> str:
+    import difflib
+
+    best = difflib.get_close_matches(key, list(keys), n=1)
+    return f" (did you mean {best[0]!r}?)" if best else ""
+
+
+def _test_path(text: str, base: Path, fail) -> str:
+    from ..io.embedded import DEMO_PATH, is_embedded
+
+    if is_embedded(text):
+        return DEMO_PATH
+    if text.startswith("embedded:"):
+        fail(f"unknown embedded test {text!r} (the embedded test is {DEMO_PATH})")
+    p = Path(text).expanduser()
+    p = p if p.is_absolute() else base / p
+    if not p.exists():
+        fail(f"{p} does not exist")
+    return str(p.resolve())
+
+
+def _check_model(cfg: dict, fail) -> None:
+    """Build the model once here, so a wrong name or option stops the batch up front."""
+    from ..errors import CrashLPMError
+
+    try:
+        model_of(cfg)
+    except CrashLPMError as exc:
+        fail(str(exc), "model")
+    opt = cfg.get("optimizer")
+    if opt is not None:
+        from ..calibrate.optimizers import parse_optimizer
+
+        try:
+            parse_optimizer(opt)
+        except CrashLPMError as exc:
+            fail(f"optimizer: {exc}", "optimizer")
+
+
+def model_of(cfg: Mapping[str, Any]):
+    """The model of a fit entry (``model``, ``breakpoints``, ``unloading``, ...)."""
+    from ..models import get_model
+
+    options = dict(cfg.get("options", {}))
+    if "breakpoints" in cfg:
+        options["breakpoints"] = cfg["breakpoints"]
+    if "unloading" in cfg:
+        options["unloading"] = None if cfg["unloading"] == "none" else cfg["unloading"]
+    if "barrier_contact" in cfg:
+        options["contact"] = cfg["barrier_contact"]
+    return get_model(cfg.get("model", "kelvin-piecewise"), **options)
+
+
+def _study(e: dict, label: str, base: Path, fit_cfg: dict, tasks: list, fail):
+    from .study import study_points
+
+    if ("fit" in e) == ("fit_file" in e):
+        fail("give exactly one of fit (a [[fit]] name of this manifest) and fit_file")
+    fit_name = e.get("fit")
+    fit_dict = None
+    dep_hash = None
+    if fit_name is not None:
+        if fit_name not in fit_cfg:
+            fail(f"fit {fit_name!r} is not a [[fit]] of this manifest", "fit")
+        dep_hash = next(t.config_hash for t in tasks if t.kind == "fit" and t.name == fit_name)
+    else:
+        from ..errors import CrashLPMError
+        from ..predict import read_fit
+
+        p = Path(e["fit_file"]).expanduser()
+        p = p if p.is_absolute() else base / p
+        try:
+            fit_dict = read_fit(str(p))
+        except CrashLPMError as exc:
+            fail(f"fit_file: {exc}", "fit_file")
+    if "speeds_kmh" not in e:
+        fail("speeds_kmh is missing", None)
+    sample = e.get("sample", "grid")
+    try:
+        points = study_points(e["speeds_kmh"], e.get("masses_kg"), sample=sample,
+                              n=e.get("n"), seed=e.get("seed", 0))
+    except ValueError as exc:
+        fail(str(exc), "speeds_kmh")
+    chunk = e.get("chunk", DEFAULT_CHUNK)
+    if chunk < 1:
+        fail(f"chunk must be at least 1, got {chunk}", "chunk")
+    metric = e.get("metric", "max_crush_m")
+    from ..predict.result import METRIC_KEYS
+
+    if metric not in (*METRIC_KEYS, "restitution", "model_crush_m"):
+        fail(f"metric {metric!r} is not a metric key (one of {', '.join(METRIC_KEYS)})",
+             "metric")
+    plot = Path(e.get("plot", f"{e['name']}-surface.png"))
+    plot = plot if plot.is_absolute() else base / plot
+    if plot.suffix.lower() not in (".png", ".svg", ".pdf"):
+        fail(f"plot {plot.name!r}: expected a .png, .svg or .pdf file", "plot")
+    common = {"study": e["name"], "fit": fit_name, "fit_dict": fit_dict,
+              "extrapolation": e.get("extrapolation"), "mass2_kg": e.get("mass2_kg"),
+              "speed2_kmh": e.get("speed2_kmh")}
+    chunks = []
+    for k in range(0, len(points), chunk):
+        pts = tuple(points[k:k + chunk])
+        cfg = {**common, "points": [list(p) for p in pts], "index0": k}
+        chunks.append(Task("study", f"{e['name']}#{k // chunk:04d}", cfg,
+                           config_hash([cfg, dep_hash]), fit=fit_name, points=pts,
+                           study=e["name"], index0=k))
+    study = Study(name=e["name"], fit=fit_name, metric=metric, plot=plot.resolve(),
+                  sample=sample, n_points=len(points), config=dict(e))
+    return study, chunks

@@ -1,0 +1,393 @@
+"""Run a manifest: plan against the catalog, hand the tasks to Dask, record each result.
+
+The coordinating process (the one that runs :func:`run_batch`) is the only
+writer of the catalog. Workers are ``dask.distributed`` processes: a
+:class:`~distributed.LocalCluster` on this machine by default, or the
+workers of an existing cluster given its scheduler's address. With
+``workers=0`` the tasks run one after the other in this process, without
+Dask (for debugging, and where Dask is not installed).
+
+Resume: a task whose catalog row is ``done`` with the same configuration
+hash is skipped; everything else (failed, interrupted, still ``running``
+from a killed run, changed, or new) runs. A fit that runs again takes its
+predictions and study chunks with it.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import threading
+import time
+import uuid
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from ..errors import CrashLPMError, InputError
+from .catalog import Catalog
+from .manifest import Manifest, Task, read_manifest
+from .tasks import DEPENDENT, run_fit
+
+__all__ = ["run_batch", "plan", "BatchSummary", "BatchInterrupted", "Progress",
+           "DEFAULT_CATALOG", "write_surface"]
+
+#: catalog file name beside the manifest
+DEFAULT_CATALOG = "crashlpm.sqlite"
+KINDS = ("fit", "predict", "study")
+
+
+@dataclass
+class Progress:
+    """Counts of a running batch, handed to the progress callback."""
+
+    total: int
+    skipped: int
+    done: int = 0
+    failed: int = 0
+    started: float = field(default_factory=time.perf_counter)
+
+    @property
+    def finished(self) -> int:
+        return self.done + self.failed
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    @property
+    def eta_s(self) -> float | None:
+        """Time left at the rate so far (None before the first result)."""
+        if self.finished == 0:
+            return None
+        return self.elapsed_s / self.finished * (self.total - self.finished)
+
+
+@dataclass
+class BatchSummary:
+    """What a batch run did (``crashlpm batch --json`` prints :meth:`to_dict`)."""
+
+    manifest: str
+    catalog: str
+    run_id: int
+    workers: str
+    counts: dict[str, dict[str, int]]
+    failures: list[dict[str, str]]
+    elapsed_s: float
+    ran: int
+    interrupted: bool = False
+    surfaces: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def n_failed(self) -> int:
+        return len(self.failures)
+
+    @property
+    def tasks_per_s(self) -> float | None:
+        return self.ran / self.elapsed_s if self.ran and self.elapsed_s > 0 else None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"manifest": self.manifest, "catalog": self.catalog, "run_id": self.run_id,
+                "workers": self.workers, "counts": self.counts, "failures": self.failures,
+                "elapsed_s": self.elapsed_s, "ran": self.ran, "tasks_per_s": self.tasks_per_s,
+                "interrupted": self.interrupted, "surfaces": self.surfaces, "notes": self.notes}
+
+
+class BatchInterrupted(CrashLPMError):
+    """The batch was stopped (Ctrl-C or SIGTERM); ``summary`` says what was kept."""
+
+    exit_code = 130
+
+    def __init__(self, summary: BatchSummary) -> None:
+        done = sum(c["done"] + c["skipped"] for c in summary.counts.values())
+        total = sum(c["total"] for c in summary.counts.values())
+        super().__init__(
+            f"interrupted; the catalog {summary.catalog} keeps {done} of {total} tasks done "
+            f"({summary.ran} finished in this run); run the same command again to do the "
+            f"other {total - done}")
+        self.summary = summary
+
+
+def plan(manifest: Manifest, catalog: Catalog, *, force: bool = False
+         ) -> tuple[list[Task], list[Task]]:
+    """``(to_run, skipped)``: the tasks of ``manifest`` not yet done in ``catalog``."""
+    have = {"fits": catalog.existing("fits"), "predictions": catalog.existing("predictions")}
+    todo, skipped, rerun_fits = [], [], set()
+    for t in manifest.tasks:  # fits come first
+        row = have[t.table].get(t.name)
+        done = (row is not None and row["status"] == "done"
+                and row["config_hash"] == t.config_hash and t.fit not in rerun_fits)
+        if force or not done:
+            todo.append(t)
+            if t.kind == "fit":
+                rerun_fits.add(t.name)
+        else:
+            skipped.append(t)
+    return todo, skipped
+
+
+# ---------------------------------------------------------------- executors
+class _Call:
+    """A task of :class:`_Serial`: run when its turn comes."""
+
+    def __init__(self, fn, args) -> None:
+        self.fn, self.args, self.out = fn, args, None
+
+
+class _Serial:
+    """Tasks run in this process, in order (``workers=0``)."""
+
+    label = "in-process"
+
+    def submit(self, fn, *args, key: str):
+        return _Call(fn, args)
+
+    def as_completed(self, handles) -> Iterator[tuple[Any, Any]]:
+        for h in list(handles):
+            h.out = h.fn(*(a.out if isinstance(a, _Call) else a for a in h.args))
+            yield h, h.out
+
+    def cancel(self, handles) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+class _Dask:
+    """Tasks on a Dask cluster: local worker processes, or a scheduler's."""
+
+    def __init__(self, workers: int | None, scheduler: str | None,
+                 timeout_s: float = 10.0) -> None:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InputError("crashlpm batch needs dask.distributed: pip install "
+                             "'crashlpm[batch]' (or run in this process with --workers 0)"
+                             ) from None
+        self.cluster = None
+        if scheduler:
+            try:
+                self.client = Client(scheduler, timeout=f"{timeout_s}s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}"
+                                 ) from None
+            n = len(self.client.scheduler_info().get("workers", {}))
+            self.label = f"scheduler {scheduler} ({n} workers)"
+        else:
+            n = workers or 1
+            self.cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.label = f"{n} local worker process{'es' if n > 1 else ''}"
+
+    def submit(self, fn, *args, key: str):
+        return self.client.submit(fn, *args, key=key, pure=False)
+
+    def as_completed(self, handles) -> Iterator[tuple[Any, Any]]:
+        from distributed import as_completed
+
+        for f in as_completed(list(handles)):
+            try:
+                out = f.result()
+            except Exception as exc:  # a worker died, or the task could not run
+                out = {"ok": False, "result": None, "error": f"{type(exc).__name__}: {exc}"}
+            yield f, out
+
+    def cancel(self, handles) -> None:
+        try:
+            self.client.cancel(list(handles))
+        except Exception:  # shutting down: nothing more to save
+            pass
+
+    def close(self) -> None:
+        try:
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM (``kill``, a job scheduler) stops the batch like Ctrl-C."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def raise_interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+# ---------------------------------------------------------------- the run
+def run_batch(manifest, *, catalog=None, workers: int | None = None,
+              scheduler: str | None = None, force: bool = False,
+              progress: Callable[[Progress], None] | None = None,
+              connect_timeout_s: float = 10.0) -> BatchSummary:
+    """Run every fit, prediction and study of a manifest not yet done in the catalog.
+
+    Parameters
+    ----------
+    manifest : str, PathLike or Manifest
+    catalog : str or PathLike, optional
+        Default ``crashlpm.sqlite`` beside the manifest.
+    workers : int, optional
+        Local worker processes (default: the number of CPUs, at most the
+        number of tasks); 0 runs the tasks in this process without Dask.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:8786``); its
+        workers need crashlpm installed and the tests' paths readable.
+    force : bool
+        Run every task again, done or not.
+    progress : callable, optional
+        Called with a :class:`Progress` after every result.
+    connect_timeout_s : float
+        How long to try to reach ``scheduler`` before giving up, s.
+
+    Returns
+    -------
+    BatchSummary
+
+    Raises
+    ------
+    FormatError, InputError
+        A bad manifest or catalog, an unreachable scheduler (before any work).
+    BatchInterrupted
+        On Ctrl-C or SIGTERM, after the catalog has been brought up to date.
+    """
+    m = manifest if isinstance(manifest, Manifest) else read_manifest(manifest)
+    if workers is not None and workers < 0:
+        raise InputError(f"--workers must be 0 or more, got {workers}")
+    cat_path = Path(catalog) if catalog is not None else m.path.parent / DEFAULT_CATALOG
+    with Catalog(cat_path) as cat:
+        todo, skipped = plan(m, cat, force=force)
+        for s in m.studies:
+            cat.prune_study(s.name, [t.name for t in m.tasks if t.study == s.name])
+        counts = {k: {"total": 0, "skipped": 0, "done": 0, "failed": 0} for k in KINDS}
+        for t in m.tasks:
+            counts[t.kind]["total"] += 1
+        for t in skipped:
+            counts[t.kind]["skipped"] += 1
+        state = Progress(total=len(todo), skipped=len(skipped))
+        executor = None
+        if todo:
+            if scheduler is None and workers == 0:
+                executor = _Serial()
+            else:
+                n = workers if workers else min(os.cpu_count() or 1, len(todo))
+                executor = _Dask(n, scheduler, connect_timeout_s)
+        label = executor.label if executor else "none (nothing to do)"
+        run_id = cat.begin_run(str(m.path.resolve()), label, len(m.tasks), len(skipped))
+        summary = BatchSummary(manifest=str(m.path), catalog=str(cat_path), run_id=run_id,
+                               workers=label, counts=counts, failures=[], elapsed_s=0.0, ran=0)
+        t0 = state.started = time.perf_counter()
+        if executor is not None:
+            with _sigterm_as_interrupt():
+                try:
+                    _execute(executor, todo, cat, run_id, summary, state, progress)
+                except KeyboardInterrupt:
+                    summary.interrupted = True
+                finally:
+                    summary.elapsed_s = time.perf_counter() - t0
+                    try:
+                        executor.close()
+                    except Exception:
+                        pass
+        status = "interrupted" if summary.interrupted else (
+            "failed" if summary.failures else "done")
+        cat.finish_run(run_id, status, state.done, state.failed)
+        if summary.interrupted:
+            raise BatchInterrupted(summary)
+        ran_studies = {t.study for t in todo if t.kind == "study"}
+        for s in m.studies:
+            if s.name not in ran_studies and s.plot.exists():
+                continue
+            path, note = write_surface(cat, s.name, path=s.plot, metric=s.metric)
+            if path:
+                summary.surfaces.append(str(path))
+            if note:
+                summary.notes.append(note)
+    return summary
+
+
+def _execute(executor, todo, cat: Catalog, run_id: int, summary: BatchSummary,
+             state: Progress, progress) -> None:
+    cat.queue(todo, run_id)
+    tag = uuid.uuid4().hex[:8]
+    handles: dict[Any, Task] = {}
+    fit_handles: dict[str, Any] = {}
+    for t in todo:
+        key = f"crashlpm-{t.kind}-{t.name}-{tag}"
+        if t.kind == "fit":
+            h = executor.submit(run_fit, t.config, key=key)
+            fit_handles[t.name] = h
+        else:
+            dep = None
+            if t.fit is not None:
+                dep = fit_handles.get(t.fit)
+                if dep is None:
+                    dep = {"ok": True, "result": cat.result("fits", t.fit)}
+            h = executor.submit(DEPENDENT[t.kind], t.config, dep, key=key)
+        handles[h] = t
+    pending = {"fits": {t.name for t in todo if t.table == "fits"},
+               "predictions": {t.name for t in todo if t.table == "predictions"}}
+    try:
+        for h, out in executor.as_completed(handles):
+            t = handles[h]
+            status = cat.record(t, out)
+            pending[t.table].discard(t.name)
+            summary.ran += 1
+            if status == "done":
+                state.done += 1
+                summary.counts[t.kind]["done"] += 1
+            else:
+                state.failed += 1
+                summary.counts[t.kind]["failed"] += 1
+                summary.failures.append({"kind": t.kind, "name": t.name,
+                                         "error": str(out.get("error"))})
+            if progress is not None:
+                progress(state)
+    except KeyboardInterrupt:
+        executor.cancel(list(handles))
+        cat.interrupt({k: sorted(v) for k, v in pending.items()})
+        raise
+
+
+def write_surface(cat: Catalog, study: str, *, path, metric: str = "max_crush_m"
+                  ) -> tuple[Path | None, str | None]:
+    """Draw a study's response surface from the catalog (atomically).
+
+    Returns ``(path written or None, note or None)``; nothing is drawn
+    while a chunk of the study is not done.
+    """
+    from ..io.atomic import write_bytes_atomic
+    from .study import plot_surface
+
+    chunks = [r for r in cat.rows("predictions") if r["kind"] == "study"
+              and r["study"] == study]
+    missing = [r["name"] for r in chunks if r["status"] != "done"]
+    if missing or not chunks:
+        return None, (f"study {study!r}: surface not drawn, {len(missing)} of "
+                      f"{len(chunks)} chunks not done")
+    rows = cat.study_rows(study)
+    out = Path(path)
+    first = cat.result("predictions", chunks[0]["name"]) or {}
+    cal = (first.get("calibrated_speed_kmh"), first.get("calibrated_mass_kg"))
+    title = f"study {study}"
+    if first.get("model"):
+        title += f" ({first['model']})"
+    data = plot_surface(rows, metric=metric, title=title,
+                        fmt=out.suffix.lstrip(".").lower() or "png",
+                        calibration=cal if None not in cal else None)
+    write_bytes_atomic(out, data)
+    return out, None

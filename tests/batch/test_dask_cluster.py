@@ -1,0 +1,173 @@
+"""A real Dask cluster (a scheduler and two workers, each its own process) runs a manifest
+through ``crashlpm batch --scheduler``; a batch killed in the middle resumes without losing
+or doubling a row."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("distributed", reason="crashlpm batch runs on dask.distributed")
+
+from batch_helpers import fits, rows, write_manifest  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+CLI = [sys.executable, "-m", "crashlpm.cli.main"]
+QUIET_ENV = {**os.environ, "DASK_DISTRIBUTED__LOGGING__DISTRIBUTED": "error"}
+
+
+def _wait(pred, timeout: float, what: str):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = pred()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """``python -m dask scheduler`` and two ``python -m dask worker`` processes."""
+    info = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--no-dashboard",
+                               "--host", "127.0.0.1", "--port", "0",
+                               "--scheduler-file", str(info)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              env=QUIET_ENV)]
+    try:
+        _wait(lambda: info.exists() and info.stat().st_size > 0, 60, "the scheduler file")
+        address = json.loads(info.read_text())["address"]
+        for _ in range(2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1",
+                 "--nworkers", "1", "--no-dashboard", "--no-nanny"],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=QUIET_ENV))
+        from distributed import Client
+
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+            pids = set(client.run(os.getpid).values())
+        yield address, pids, [p.pid for p in procs[1:]]
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_batch_runs_on_an_existing_cluster(tmp_path, cluster):
+    address, worker_pids, proc_pids = cluster
+    assert worker_pids == set(proc_pids)  # the workers are the two processes we started
+    path = write_manifest(tmp_path, fits(6, extra="predict_speeds_kmh = [40, 56, 72]"))
+    done = subprocess.run([*CLI, "batch", str(path), "--scheduler", address, "--json",
+                           "--quiet"], capture_output=True, text=True, timeout=300,
+                          env=QUIET_ENV)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["workers"] == f"scheduler {address} (2 workers)"
+    assert summary["counts"]["fit"]["done"] == 6 and summary["counts"]["predict"]["done"] == 6
+    cat = tmp_path / "crashlpm.sqlite"
+    got = rows(cat)
+    assert [r["status"] for r in got] == ["done"] * 6
+    # every task ran on one of the cluster's workers, none in the coordinating process
+    used = {int(r["worker"].rsplit(":", 1)[1]) for r in got + rows(cat, "predictions")}
+    assert used <= worker_pids and used
+    # the same results as in-process
+    serial = tmp_path / "serial.sqlite"
+    again = subprocess.run([*CLI, "batch", str(path), "--workers", "0", "--catalog",
+                            str(serial), "--quiet"], capture_output=True, text=True,
+                           timeout=300)
+    assert again.returncode == 0, again.stderr
+    for a, b in zip(got, rows(serial)):
+        assert a["name"] == b["name"] and a["cost"] == b["cost"]
+
+
+def test_unreachable_scheduler_is_bad_input(tmp_path):
+    path = write_manifest(tmp_path, fits(1))
+    done = subprocess.run([*CLI, "batch", str(path), "--scheduler", "tcp://127.0.0.1:9",
+                           "--timeout", "1"],
+                          capture_output=True, text=True, timeout=120, env=QUIET_ENV)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in lines[0]
+
+
+def _count_done(cat: Path) -> int:
+    if not cat.exists():
+        return 0
+    try:
+        db = sqlite3.connect(f"file:{cat}?mode=ro", uri=True, timeout=1)
+        try:
+            return db.execute("SELECT count(*) FROM fits WHERE status = 'done'").fetchone()[0]
+        finally:
+            db.close()
+    except sqlite3.OperationalError:  # created but no table yet
+        return 0
+
+
+@pytest.mark.parametrize("how, workers", [(signal.SIGINT, "2"), (signal.SIGTERM, "0"),
+                                          (signal.SIGKILL, "0")],
+                         ids=["sigint-2-workers", "sigterm-in-process", "sigkill-in-process"])
+def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, how, workers):
+    n = 10
+    path = write_manifest(tmp_path, fits(n, extra='model = "kelvin-piecewise"'))
+    cat = tmp_path / "crashlpm.sqlite"
+    proc = subprocess.Popen([*CLI, "batch", str(path), "--workers", workers, "--quiet"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=QUIET_ENV)
+    try:
+        _wait(lambda: _count_done(cat) >= 3 or proc.poll() is not None, 240, "3 fits done")
+        assert proc.poll() is None, "the batch finished before it could be stopped"
+        proc.send_signal(how)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    first = {r["name"]: r for r in rows(cat)}
+    kept = {k for k, r in first.items() if r["status"] == "done"}
+    assert 3 <= len(kept) < n
+    assert len(first) == n  # every task has its row, whole
+    for r in first.values():
+        assert r["status"] in ("done", "running", "interrupted")
+        if r["status"] == "done":
+            assert json.loads(r["result_json"])["cost"] == r["cost"]
+        else:
+            assert r["result_json"] is None and r["cost"] is None
+    if how == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+    else:
+        assert proc.returncode == 130
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and f"keeps {len(kept)} of {n} tasks done" in lines[0]
+        assert {r["status"] for k, r in first.items() if k not in kept} == {"interrupted"}
+    # the rerun does the rest, and only the rest
+    done = subprocess.run([*CLI, "batch", str(path), "--workers", workers, "--json",
+                           "--quiet"], capture_output=True, text=True, timeout=300,
+                          env=QUIET_ENV)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["counts"]["fit"] == {"total": n, "skipped": len(kept),
+                                        "done": n - len(kept), "failed": 0}
+    final = {r["name"]: r for r in rows(cat)}
+    assert len(final) == n and all(r["status"] == "done" for r in final.values())
+    for k in kept:  # what was done before is untouched
+        assert final[k] == first[k]
+    for k in set(final) - kept:
+        assert final[k]["attempts"] == 2
+    db = sqlite3.connect(cat)
+    assert db.execute("SELECT count(*), count(DISTINCT name) FROM fits").fetchone() == (n, n)
+    assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    db.close()
