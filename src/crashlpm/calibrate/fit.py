@@ -31,6 +31,25 @@ def _metrics(k: Kinematics, v0: float) -> dict[str, Any]:
     return pulse_metrics(k.t, k.a, v0=v0).to_dict()
 
 
+def _check_pulses(ks: Sequence[Kinematics]) -> None:
+    """Refuse a test pulse with a NaN or inf sample before anything runs: the
+    objective (a sum over the window) would be NaN for every parameter set."""
+    for b, k in enumerate(ks):
+        t = np.asarray(k.t, dtype=float)
+        for name, arr in (("time", k.t), ("acceleration", k.a), ("velocity", k.v),
+                          ("displacement", k.x)):
+            arr = np.asarray(arr, dtype=float)
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                i = int(np.argmax(bad))
+                more = int(bad.sum()) - 1
+                at = f" (t = {t[i]:.6g} s)" if i < t.size and np.isfinite(t[i]) else ""
+                raise InputError(
+                    f"test pulse of body {b + 1}: {name} is {float(arr[i])!r} at sample {i}{at}"
+                    f"{f' and {more} more samples' if more else ''}; the objective would "
+                    "be NaN for every parameter set: clean or re-condition the channel")
+
+
 def _line_ends(model, metrics: dict, speed_mps: float) -> dict[str, float]:
     """Fixed ends of the vehicle's piecewise lines: x_end = Cm, v_end = v0 (seed 000)."""
     out = {}
@@ -114,6 +133,7 @@ def calibrate(
     ks = [pulses] if isinstance(pulses, Kinematics) else list(pulses)
     if not ks:
         raise InputError("calibrate needs the test's kinematics")
+    _check_pulses(ks)
     t = ks[0].t
     for k in ks[1:]:
         if k.t.size != t.size or not np.allclose(k.t, t, rtol=0, atol=1e-9):
@@ -158,7 +178,7 @@ def calibrate(
     elapsed = time.perf_counter() - start
     best = space.decode(out.z[None])[0]
     params = space.as_dict(best)
-    full = model.simulate(params, time=t, **sim)
+    full = model.simulate(params, time=t, step_check="flag", **sim)
     vk = Kinematics(t=t, a=full.bodies[0].a, v=full.bodies[0].v, x=full.bodies[0].x)
     m_model = _metrics(vk, speed_mps) if not (full.nonfinite or full.diverged) else {}
     m_test2 = m_model2 = None
@@ -202,5 +222,6 @@ def calibrate(
         metrics_model2=m_model2,
         provenance=dict(provenance or {}),
         space=space.to_dict(),
-        extra={"dt_s": float(t[1] - t[0])},
+        extra={"dt_s": float(t[1] - t[0]), "penalised_sets": int(problem.counters.penalised),
+               "unstable_step_sets": int(problem.counters.unstable)},
     )

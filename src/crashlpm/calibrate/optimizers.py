@@ -21,8 +21,18 @@ name       what                                     library
 ``A+B`` runs ``A`` and polishes its best point with the local method ``B``
 (``lsq``, ``slsqp`` or ``ip``), e.g. ``cmaes+lsq``.
 
-All are reproducible from ``seed``. Costs of sets that went unphysical are
-``inf``; optimizers that need finite values see a penalty of ``1e30``.
+All are reproducible from ``seed``.
+
+Guards (no population member can crash an optimizer or become its answer):
+costs of sets that went unphysical (diverged, non-finite, a step beyond the
+stability limit) are ``inf``; every library sees instead the finite
+:data:`PENALTY` (1e30), and finite costs are capped at half of it, so the
+penalty is larger than any finite cost it could be compared with;
+least-squares residuals get the same treatment
+(:func:`~crashlpm.calibrate.problem.finite_residuals`). If the point an
+optimizer returns is penalised, the best finite point it evaluated is taken
+instead; if it never evaluated one, :class:`~crashlpm.errors.CalibrationError`
+says so with the counts, instead of returning a NaN or diverged "best".
 """
 
 from __future__ import annotations
@@ -35,10 +45,10 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import InputError
+from .guards import PENALTY, _finite, _usable
 
-__all__ = ["OPTIMIZERS", "LOCAL", "Outcome", "run_optimizer", "optimizer_settings"]
+__all__ = ["OPTIMIZERS", "LOCAL", "Outcome", "run_optimizer", "optimizer_settings", "PENALTY"]
 
-PENALTY = 1e30
 GLOBAL = ("ga", "de", "cmaes", "pso")
 LOCAL = ("lsq", "slsqp", "ip")
 OPTIMIZERS = GLOBAL + LOCAL
@@ -143,10 +153,6 @@ def _check_setting(name: str, key: str, value: Any) -> None:
     if key == "mutation" and (len(vals) not in (1, 2) or (len(vals) == 2 and vals[0] >= vals[1])):
         raise InputError(f"{where} must be a number or a pair (low, high), low < high, "
                          f"got {value!r}")
-
-
-def _finite(costs: np.ndarray) -> np.ndarray:
-    return np.where(np.isfinite(costs), costs, PENALTY)
 
 
 def _seed32(seed: int) -> int:
@@ -257,18 +263,21 @@ def _starts(problem, seed: int, starts: int, screen: int, x0: np.ndarray | None)
 def _run_lsq(problem, seed, starts, screen, max_nfev, fd_step, x0=None):
     from scipy.optimize import least_squares
 
+    from .problem import finite_residuals
+
     loss = "soft_l1" if problem.objective.name == "sae-accel" else "linear"
     scale = 1.0
     if loss == "soft_l1":  # L1 for errors above 1 % of the test's peak acceleration
         scale = 0.01 * float(np.max(np.abs(problem.reference.a)))
-    best = (math.inf, None, "", 0)
+    begin = _starts(problem, seed, starts, screen, x0)
+    best = (math.inf, begin[0], "no start reached a finite cost", 0)
     nit = 0
-    for z0 in _starts(problem, seed, starts, screen, x0):
+    for z0 in begin:
         cache: dict[str, Any] = {}
 
         def fun(z):
             Z, steps = _fd_points(z, fd_step)
-            R = problem.residuals(Z)
+            R = finite_residuals(problem.residuals(Z))
             cache["J"] = (R[1:] - R[0]) / steps[:, None]
             cache["z"] = z.copy()
             return R[0]
@@ -296,15 +305,17 @@ def _scalar_local(problem, method, seed, starts, screen, maxiter, fd_step, x0=No
         c = _finite(problem.cost(Z))
         return float(c[0]), (c[1:] - c[0]) / steps
 
-    best = (math.inf, None, "", False)
+    begin = _starts(problem, seed, starts, screen, x0)
+    best = (math.inf, begin[0], "no start reached a finite cost", False)
     nit = 0
-    for z0 in _starts(problem, seed, starts, screen, x0):
+    for z0 in begin:
         opts = {"maxiter": int(maxiter)}
         res = minimize(fg, z0, jac=True, method=method, bounds=Bounds(0.0, 1.0), options=opts)
         nit += int(getattr(res, "nit", 0))
-        c = float(problem.cost(np.clip(res.x, 0, 1)[None])[0])
+        zr = np.clip(np.nan_to_num(np.asarray(res.x, float), nan=0.5), 0, 1)
+        c = float(problem.cost(zr[None])[0])
         if c < best[0]:
-            best = (c, np.clip(res.x, 0, 1), str(res.message), bool(res.success))
+            best = (c, zr, str(res.message), bool(res.success))
     reason = "converged" if best[3] else "max_iterations"
     return best[1], nit, f"{method}: {best[2]}", reason
 
@@ -371,7 +382,7 @@ def run_optimizer(problem, name: str, *, seed: int = 0,
     t0, n0 = time.perf_counter(), problem.counters.nfev
     with _one_blas_thread():
         z, nit, msg, reason = _RUNNERS[first](problem, int(seed), **conf)
-    cost = float(problem.cost(np.asarray(z)[None])[0])
+    z, cost = _usable(problem, z, first)
     stages.append({"method": first, "cost": cost, "nfev": problem.counters.nfev - n0,
                    "iterations": nit, "seconds": time.perf_counter() - t0,
                    "termination": reason, "settings": conf})
@@ -380,7 +391,7 @@ def run_optimizer(problem, name: str, *, seed: int = 0,
         t1, n1 = time.perf_counter(), problem.counters.nfev
         with _one_blas_thread():
             zp, nitp, msgp, reasonp = _RUNNERS[polish](problem, int(seed), x0=z, **pconf)
-        cp = float(problem.cost(np.asarray(zp)[None])[0])
+        zp, cp = _usable(problem, zp, polish)
         stages.append({"method": polish, "cost": cp, "nfev": problem.counters.nfev - n1,
                        "iterations": nitp, "seconds": time.perf_counter() - t1,
                        "termination": reasonp, "settings": pconf})

@@ -5,6 +5,14 @@ points ``(n, dim)`` to costs ``(n,)``, one kernel call) and, for least
 squares, :meth:`Problem.residuals`. The problem counts evaluations and the
 time spent inside the simulation kernel, so that an optimizer library's own
 overhead can be reported apart.
+
+Guards: a point with a non-finite coordinate (an optimizer gone astray)
+costs ``inf`` without a simulation; a set that diverged, went non-finite or
+ran with a step beyond the stability limit (``unstable``) costs ``inf``
+(``NaN`` never leaves :meth:`Problem.cost`); least-squares rows of such sets
+are :data:`RESIDUAL_PENALTY` and finite residuals are clipped below a tenth
+of it, so a penalised row always costs more than any finite one. The
+counters say how many sets were penalised and why.
 """
 
 from __future__ import annotations
@@ -18,7 +26,22 @@ import numpy as np
 from .objectives import Objective
 from .space import ParameterSpace
 
-__all__ = ["Problem", "Counters"]
+__all__ = ["Problem", "Counters", "RESIDUAL_PENALTY", "finite_residuals"]
+
+#: residual of every sample of a set that went unphysical (least squares)
+RESIDUAL_PENALTY = 1.0e6
+
+
+def finite_residuals(R: np.ndarray, bad: np.ndarray | None = None) -> np.ndarray:
+    """Residual rows with non-finite (or ``bad``) rows set to :data:`RESIDUAL_PENALTY`
+    and finite values clipped to ``+-RESIDUAL_PENALTY / 10``."""
+    R = np.array(R, dtype=float, copy=True)
+    rows = ~np.isfinite(R).all(axis=1)
+    if bad is not None:
+        rows |= np.asarray(bad, dtype=bool)
+    np.clip(R, -0.1 * RESIDUAL_PENALTY, 0.1 * RESIDUAL_PENALTY, out=R)
+    R[rows] = RESIDUAL_PENALTY
+    return R
 
 
 @dataclass
@@ -31,6 +54,31 @@ class Counters:
     best: float = float("inf")
     best_z: np.ndarray | None = None
     history: list[tuple[int, float]] = field(default_factory=list)
+    #: sets that cost inf (diverged, non-finite, unstable step or a non-finite point)
+    penalised: int = 0
+    #: of which the response went NaN/inf (or the optimizer proposed a non-finite point)
+    nonfinite: int = 0
+    #: of which (the rest) the step was beyond the stability limit
+    unstable: int = 0
+
+    def count(self, terms, bad_points=None) -> None:
+        """Add the penalised sets of one population (``terms``: per-set flags
+        ``diverged``, ``nonfinite`` and ``unstable``); ``bad_points`` marks
+        points that were not simulated (non-finite coordinates)."""
+        nf = np.asarray(terms.nonfinite, bool)
+        if bad_points is not None:
+            nf = nf | bad_points
+        pen = np.asarray(terms.diverged, bool) | nf
+        self.penalised += int(pen.sum())
+        self.nonfinite += int(nf.sum())
+        unstable = getattr(terms, "unstable", None)
+        if unstable is not None:
+            self.unstable += int((np.asarray(unstable, bool) & ~nf).sum())
+
+    @property
+    def diverged(self) -> int:
+        """Penalised sets that neither went non-finite nor had an unstable step."""
+        return self.penalised - self.nonfinite - self.unstable
 
 
 class Problem:
@@ -81,12 +129,27 @@ class Problem:
             self.progress(c)
 
     def cost(self, Z) -> np.ndarray:
-        """Costs of box points ``Z`` (n, dim); inf for runs that went unphysical."""
+        """Costs of box points ``Z`` (n, dim); inf for runs that went unphysical and for
+        points with a non-finite coordinate (never NaN)."""
         Z = np.atleast_2d(np.asarray(Z, dtype=float))
-        P = self.space.decode(Z)
+        ok = np.isfinite(Z).all(axis=1)
+        costs = np.full(Z.shape[0], np.inf)
         t0 = time.perf_counter()
-        terms = self.model.objective(P, self.reference, **self.sim)
-        costs = self.objective.cost(terms, self.norms)
+        every = bool(ok.all())
+        if every or ok.any():
+            terms = self.model.objective(self.space.decode(Z if every else Z[ok]),
+                                         self.reference, **self.sim)
+            c = np.asarray(self.objective.cost(terms, self.norms), dtype=float)
+            c = np.where(np.isnan(c), np.inf, c)
+            if every:
+                costs = c
+            else:
+                costs[ok] = c
+            self.counters.count(terms)
+        if not every:
+            bad = int((~ok).sum())
+            self.counters.penalised += bad
+            self.counters.nonfinite += bad
         self._record(Z, costs, time.perf_counter() - t0)
         return costs
 
@@ -98,12 +161,16 @@ class Problem:
     def residuals(self, Z) -> np.ndarray:
         """Least-squares residuals ``(n, n_res)`` of box points, from full runs.
 
-        Rows of sets that went non-finite are filled with a large value.
+        Rows of sets that went non-finite, diverged or ran with an unstable step
+        (and of points with a non-finite coordinate) are
+        :data:`RESIDUAL_PENALTY`; see :func:`finite_residuals`.
         """
         Z = np.atleast_2d(np.asarray(Z, dtype=float))
-        P = self.space.decode(Z)
+        ok = np.isfinite(Z).all(axis=1)
+        P = self.space.decode(np.where(ok[:, None], Z, 0.5))
         t0 = time.perf_counter()
-        res = self.model.simulate_batch(P, time=self.reference.t, **self.sim)
+        res = self.model.simulate_batch(P, time=self.reference.t, step_check="flag",
+                                        **self.sim)
         parts = []
         ref = self.reference
         sw = np.sqrt(ref.weights)
@@ -112,9 +179,8 @@ class Problem:
             ref_q = getattr(ref, key)
             r = (model_q - ref_q[None]) * (sw * scale[:, None])[None]
             parts.append(r[:, self._mask])
-        R = np.concatenate(parts, axis=1)
-        bad = ~np.isfinite(R).all(axis=1) | res.diverged
-        R[bad] = 1e6
+        R = finite_residuals(np.concatenate(parts, axis=1), res.diverged | ~ok)
+        self.counters.count(res, ~ok)
         seconds = time.perf_counter() - t0
         self.counters.nfev += Z.shape[0]
         self.counters.calls += 1

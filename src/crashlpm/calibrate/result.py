@@ -85,6 +85,12 @@ class CalibrationResult:
         Input file, channels, filter, contact, software version.
     space : dict
         Free and fixed parameters, bounds and scales searched.
+    extra : dict
+        Further keys of the fit file: ``dt_s`` (the test's sample step, s),
+        ``penalised_sets`` (sets the optimizer tried that cost ``inf``:
+        diverged, non-finite or with an unstable step) and
+        ``unstable_step_sets`` (of those, the ones whose step was beyond the
+        stability limit, see :mod:`crashlpm.models.stability`).
     """
 
     model: str

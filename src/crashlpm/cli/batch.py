@@ -13,19 +13,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import format_table, positive_float, print_json
+from .common import check_output, format_table, positive_float, print_json, whole_number
 
 __all__ = ["add_parser", "run"]
-
-
-def _workers(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected 0 or more, got {n}")
-    return n
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -37,7 +27,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="address of a running Dask scheduler, e.g. tcp://host:8786 "
                    "(default: worker processes on this machine)")
-    p.add_argument("--workers", type=_workers, metavar="N",
+    p.add_argument("--workers", type=whole_number(0), metavar="N",
                    help="local worker processes (default: the CPUs, at most one per task); "
                    "0 runs the tasks in this process, without Dask")
     p.add_argument("--timeout", type=positive_float, default=10.0, metavar="S",
@@ -99,6 +89,8 @@ class ProgressBar:
 def run(args: argparse.Namespace) -> int:
     from ..batch.runner import BatchInterrupted, run_batch
 
+    if args.catalog:
+        check_output(args.catalog, option="--catalog")
     bar = None if args.quiet else ProgressBar(sys.stderr)
     try:
         summary = run_batch(args.manifest, catalog=args.catalog, workers=args.workers,

@@ -10,19 +10,9 @@ from __future__ import annotations
 
 import argparse
 
-from .common import positive_float, print_json
+from .common import positive_float, print_json, whole_number
 
 __all__ = ["add_parser", "run"]
-
-
-def _count(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return n
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -30,7 +20,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                        description="Model steps per second of the compiled engine "
                        "(kelvin-piecewise, objective in the kernel) and of a plain Python "
                        "loop of the same model, measured in the same run.")
-    p.add_argument("--population", type=_count, default=200, metavar="N",
+    p.add_argument("--population", type=whole_number(1), default=200, metavar="N",
                    help="parameter sets per kernel call (default 200)")
     p.add_argument("--scheme", default="verlet", choices=("verlet", "euler-seed"),
                    help="integration scheme (default verlet)")

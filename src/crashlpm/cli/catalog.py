@@ -14,7 +14,7 @@ import csv
 import io
 import json
 
-from .common import format_table, print_json
+from .common import check_output, format_table, print_json
 
 __all__ = ["add_parser", "run", "flat_rows"]
 
@@ -151,6 +151,9 @@ def run(args: argparse.Namespace) -> int:
     if args.surface is None and args.out is not None:
         raise InputError("--out is the image of --surface: give --surface STUDY too "
                          "(for a table, use --csv)")
+    for option, value in (("--csv", args.csv), ("--out", args.out)):
+        if value:
+            check_output(value, option=option)
     with Catalog(args.catalog, create=False) as cat:
         if args.surface is not None:
             return _surface(cat, args)

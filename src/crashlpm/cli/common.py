@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 
@@ -18,6 +19,8 @@ __all__ = [
     "pick_channel",
     "add_model_flags",
     "model_options",
+    "check_output",
+    "whole_number",
 ]
 
 
@@ -30,6 +33,19 @@ def finite_float(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
+
+
+def whole_number(minimum: int):
+    """argparse type: a whole number >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if n < minimum:
+            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, got {n}")
+        return n
+    return parse
 
 
 def positive_float(text: str) -> float:
@@ -102,6 +118,32 @@ def model_options(args: argparse.Namespace, base: dict | None = None) -> dict:
             raise InputError(f"--option {item!r}: expected KEY=VALUE")
         options[key.strip()] = _option_value(value)
     return options
+
+
+def check_output(path: str, *, option: str, folder: bool = False) -> None:
+    """Refuse, before any work is done, an output path that cannot be written.
+
+    ``path`` (a file, or with ``folder`` a folder) may be missing, parent
+    folders too (they are made); it may not be a folder (a file for
+    ``folder``), nor lie below an existing file.
+
+    Raises
+    ------
+    InputError
+        naming the option and the path.
+    """
+    from ..errors import InputError
+
+    p = Path(path)
+    try:
+        if p.exists() and p.is_dir() != folder:
+            raise InputError(f"{option} {path}: is a {'file' if folder else 'folder'}; "
+                             f"give {'a folder' if folder else 'a file name'}")
+        above = next((q for q in p.parents if q.exists()), None)
+        if above is not None and not above.is_dir():
+            raise InputError(f"{option} {path}: {above} is a file, not a folder")
+    except OSError as exc:
+        raise InputError(f"{option} {path}: cannot be written ({exc.strerror or exc})") from None
 
 
 def pick_channel(test, key):

@@ -9,6 +9,7 @@ import time
 from .common import (
     add_model_flags,
     add_test_options,
+    check_output,
     finite_float,
     format_table,
     model_options,
@@ -140,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
     from ..calibrate.session import fit_test
     from ..io import write_json_atomic
 
+    check_output(args.out, option="--out")
     model = model_from_args(args)
     progress = None if (args.quiet or not sys.stderr.isatty()) else _Progress(sys.stderr)
     try:

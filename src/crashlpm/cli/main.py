@@ -59,26 +59,66 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``)."""
-    parser = build_parser()
     try:
+        parser = build_parser()
         args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     except SystemExit as exc:  # argparse: --help (0) or usage error (2)
         return int(exc.code or 0)
+    except KeyboardInterrupt:  # before any command ran
+        print("crashlpm: interrupted; nothing was written", file=sys.stderr)
+        return 130
     if not getattr(args, "_run", None):
         parser.print_help(sys.stderr)
         return 2
+    from ..io.atomic import OutputJournal, output_journal
+
+    journal = OutputJournal()
+    restore = _sigterm_as_interrupt()
     try:
-        return int(args._run(args))
+        with output_journal(_planned_outputs(args),
+                            defer=args.command in ALL_OR_NOTHING) as journal:
+            return int(args._run(args))
     except CrashLPMError as exc:
         if os.environ.get("CRASHLPM_DEBUG"):
             raise
         print(f"crashlpm {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
-        print(f"crashlpm {args.command}: interrupted; no output was changed", file=sys.stderr)
+        print(f"crashlpm {args.command}: interrupted; {journal.summary()}", file=sys.stderr)
         return 130
     except BrokenPipeError:
         return 0
+    finally:
+        restore()
+
+
+#: commands whose outputs are one unit: every file is renamed at the end, or none
+ALL_OR_NOTHING = frozenset({"demo", "report"})
+#: options that name a command's output file or folder
+OUTPUT_OPTIONS = ("out", "csv", "figures")
+
+
+def _planned_outputs(args) -> list[str]:
+    return [v for k in OUTPUT_OPTIONS if isinstance(v := getattr(args, k, None), str) and v]
+
+
+def _sigterm_as_interrupt():
+    """Make SIGTERM (a job scheduler's ``kill``) raise KeyboardInterrupt like Ctrl-C, so
+    it loses nothing either; returns the function that restores the old handler."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+
+    def interrupt(signum, frame):  # noqa: ARG001
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        old = signal.signal(signal.SIGTERM, interrupt)
+    except (ValueError, OSError):  # pragma: no cover
+        return lambda: None
+    return lambda: signal.signal(signal.SIGTERM, old)
 
 
 def entry() -> None:

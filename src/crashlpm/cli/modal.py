@@ -40,7 +40,8 @@ def _poly(coefs) -> str:
 def run(args: argparse.Namespace) -> int:
     model, params, masses = resolve(args, modal=True)
     if model.name != "double-smd":
-        raise InputError(f"modal analysis is defined for double-smd, not {model.name!r}")
+        where = "" if args.model else f"{args.params}: "  # the file's model
+        raise InputError(f"{where}modal analysis is defined for double-smd, not {model.name!r}")
     ss = model.state_space(params, mass_kg=masses["mass_kg"], mass2_kg=masses["mass2_kg"])
     out = ss.to_dict()
     if args.json:

@@ -4,7 +4,8 @@ Prints a table in the manner of seed 000's Table 2 (speed, Cm, tm, ASI,
 rebound, peak acceleration), then every warning; ``--json`` prints
 ``{"model", "calibrated_speed_kmh", "extrapolation", "rows", "warnings",
 ...}``; ``--csv OUT.csv`` writes the rows (atomically, only after the
-whole prediction has succeeded). Exit 0, or 1 when every run diverged;
+whole prediction has succeeded: not when every run diverged). Exit 0, or 1
+when every run diverged;
 bad input exits 2 with one line naming the file or option.
 """
 
@@ -14,7 +15,7 @@ import argparse
 
 from ..predict.rules import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
 from ..predict.table import parse_list
-from .common import finite_float, format_table, positive_float, print_json
+from .common import check_output, finite_float, format_table, positive_float, print_json
 
 __all__ = ["add_parser", "run"]
 
@@ -72,13 +73,15 @@ def run(args: argparse.Namespace) -> int:
     from ..predict import predict
     from ..predict.table import csv_text, table_rows
 
+    if args.csv:
+        check_output(args.csv, option="--csv")
     speeds = args.speeds_kmh if args.speeds_kmh is not None else parse_list(
         DEFAULT_SPEEDS, name="--speeds-kmh")
     pred = predict(args.fit, speeds_kmh=speeds, masses_kg=args.mass_kg,
                    extrapolation=args.extrapolation, speed2_kmh=args.speed2_kmh,
                    mass2_kg=args.mass2_kg, duration_s=args.duration, scheme=args.scheme,
                    dt_s=args.dt)
-    if args.csv:
+    if args.csv and pred.ok:  # every run diverged (exit 1): the old table stays
         write_text_atomic(args.csv, csv_text(pred))
     if args.json:
         print_json(pred.to_dict())
@@ -99,5 +102,6 @@ def run(args: argparse.Namespace) -> int:
         for w in pred.warnings:
             print(f"warning: {w}")
         if args.csv:
-            print(f"table written to {args.csv}")
+            print(f"table written to {args.csv}" if pred.ok else
+                  f"every run diverged: {args.csv} not written")
     return 0 if pred.ok else 1

@@ -12,9 +12,10 @@ unloading).
 from __future__ import annotations
 
 import argparse
-from typing import Any
+import math
+from typing import Any, Mapping
 
-from ..errors import InputError
+from ..errors import FormatError, InputError
 from ..predict.fitfile import load_parameters
 from ..predict.fitfile import positive_number as _number
 from .common import (
@@ -54,26 +55,39 @@ def resolve(args: argparse.Namespace, *, modal: bool = False):
     from ..models import model_for_parameters
 
     params, fit = load_parameters(args.params)
+    if fit.get("model") is not None and not isinstance(fit["model"], str):
+        raise FormatError(f"\"model\" must be a model name, got {fit['model']!r}",
+                          path=args.params)
     name = args.model or fit.get("model")
     if not name:
         raise InputError(f"{args.params}: not a fit file: give the model with --model")
     if args.model and fit.get("model") and fit["model"] != args.model:
         raise InputError(f"{args.params}: a fit of model {fit['model']!r}, "
                          f"but --model is {args.model!r}")
-    base = dict(fit.get("model_options") or fit.get("options") or {}) \
-        if args.model in (None, fit.get("model")) else {}
+    base = fit.get("model_options") or fit.get("options") or {}
+    if not isinstance(base, Mapping):
+        raise FormatError("\"model_options\" must be an object {option: value}",
+                          path=args.params)
+    base = dict(base) if args.model in (None, fit.get("model")) else {}
     options = model_options(args, base)
-    model = model_for_parameters(name, params, options)
+    try:
+        model = model_for_parameters(name, params, options)
+    except InputError as exc:
+        if args.model:  # the model named on the command line
+            raise
+        raise InputError(f"{args.params}: {exc}") from None  # the file's model
     model.vector(params, source=args.params)
     m1 = args.mass_kg if args.mass_kg is not None else _number(fit, "mass_kg", args.params)
     if m1 is None:
-        raise InputError("give the mass with --mass-kg (the parameter file has no mass_kg)")
+        raise InputError(f"give the mass with --mass-kg (the parameter file {args.params} "
+                         "has no mass_kg)")
     m2 = args.mass2_kg if args.mass2_kg is not None else _number(fit, "mass2_kg", args.params)
     masses = {"mass_kg": m1}
     if m2 is not None and model.second_mass is not None:
         masses["mass2_kg"] = m2
     elif model.second_mass is not None:
-        raise InputError(f"model {model.name!r} needs --mass2-kg ({model.second_mass})")
+        raise InputError(f"model {model.name!r} needs --mass2-kg ({model.second_mass}); "
+                         f"the parameter file {args.params} has no mass2_kg")
     elif args.mass2_kg is not None:
         raise InputError(f"model {model.name!r} has one mass: --mass2-kg does not apply")
     if modal:
@@ -81,9 +95,13 @@ def resolve(args: argparse.Namespace, *, modal: bool = False):
     v = args.speed_kmh if args.speed_kmh is not None else _number(fit, "speed_kmh", args.params)
     if v is None:
         raise InputError("give the impact speed with --speed-kmh "
-                         "(the parameter file has no speed_kmh)")
+                         f"(the parameter file {args.params} has no speed_kmh)")
     masses["speed_mps"] = v / 3.6
     v2 = args.speed2_kmh if args.speed2_kmh is not None else fit.get("speed2_kmh")
+    if v2 is not None and (isinstance(v2, bool) or not isinstance(v2, (int, float))
+                           or not math.isfinite(v2)):
+        raise FormatError(f"\"speed2_kmh\" must be a finite number, got {v2!r}",
+                          path=args.params)
     if v2 is not None:
         if not model.second_speed:
             raise InputError(f"model {model.name!r}: --speed2-kmh does not apply")

@@ -25,7 +25,7 @@ from pathlib import Path
 from ..errors import FormatError, InputError
 from ..units import si_unit
 from .test import Channel, ChannelInfo, CrashTest, Vehicle
-from .text import parse_table, read_text
+from .text import parse_table, read_text, to_si
 
 __all__ = ["parse_csv", "read_csv", "vehicle_from_options"]
 
@@ -129,8 +129,8 @@ def parse_csv(
     FormatError
         with the line: no header, header only, fewer than 2 columns,
         duplicated or empty column names, rows of the wrong length, values
-        that are not finite numbers, time not strictly increasing, fewer
-        than 2 samples.
+        that are not finite numbers (also once in SI), time not strictly
+        increasing, fewer than 2 samples.
     """
     si, factor, quantity = _unit(unit)
     vehicle = vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
@@ -197,8 +197,9 @@ def parse_csv(
                 path=path,
                 line=header_at + 1,
             )
+    data_text = "\n".join(body)
     table = parse_table(
-        "\n".join(body),
+        data_text,
         path=path,
         ncols=len(names),
         delimiter=sep,
@@ -222,7 +223,8 @@ def parse_csv(
             dt_s=float((t[-1] - t[0]) / (t.size - 1)),
         )
         channels.append(info)
-        data[k] = Channel(info=info, time=t, values=table[:, k] * factor)
+        data[k] = Channel(info=info, time=t,
+                          values=to_si(table, k, factor, text=data_text, path=path))
 
     def load(info: ChannelInfo) -> Channel:
         return data[info.number]

@@ -37,8 +37,8 @@ def load_demo() -> CrashTest:
     """The embedded synthetic test as a :class:`CrashTest` (SI units)."""
     base = _files()
     meta = json.loads((base / "demo_test.json").read_text(encoding="ascii"))
-    raw = np.loadtxt((base / "demo_test.csv").open("r", encoding="ascii"),
-                     delimiter=",", skiprows=1)
+    with (base / "demo_test.csv").open("r", encoding="ascii") as fh:
+        raw = np.loadtxt(fh, delimiter=",", skiprows=1)
     time = raw[:, 0]
     dt = float(np.median(np.diff(time)))
     infos = []

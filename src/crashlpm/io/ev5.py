@@ -37,30 +37,32 @@ from pathlib import Path
 from ..errors import FormatError
 from .test import Channel, ChannelInfo, CrashTest
 from .ev5_header import Ev5Header, ev5_unit, parse_ev5  # noqa: F401  (re-exported)
-from .text import parse_table, read_text
+from .text import parse_table, path_kind, read_text, to_si
 
 __all__ = ["Ev5Header", "parse_ev5", "parse_ev5_channel", "read_ev5", "ev5_unit"]
 
-def parse_ev5_channel(text: str, *, path: str | os.PathLike[str] | None = None):
-    """Time (s) and values (file unit) of an EV5 channel file.
+def parse_ev5_channel(text: str, *, path: str | os.PathLike[str] | None = None,
+                      factor: float = 1.0):
+    """Time (s) and values (file unit times ``factor``) of an EV5 channel file.
 
     Raises
     ------
     FormatError
         with the file and 1-based line: empty, a line without two columns,
-        a value that is not a finite number, time not strictly increasing,
-        fewer than 2 samples.
+        a value that is not a finite number (also once times ``factor``),
+        time not strictly increasing, fewer than 2 samples.
     """
     table = parse_table(text, path=path, ncols=2, increasing=0, min_rows=2, what="sample")
-    return table[:, 0], table[:, 1]
+    return table[:, 0], to_si(table, 1, factor, text=text, path=path)
 
 
 def _locate(path: str | os.PathLike[str]) -> Path:
     p = Path(path)
-    if not p.exists():
+    kind = path_kind(p)
+    if kind is None:
         raise FormatError("no such file or folder", path=p)
-    if p.is_file():
-        if p.suffix.lower() != ".ev5":
+    if kind != "folder":
+        if kind != "file" or p.suffix.lower() != ".ev5":
             raise FormatError("expected an EV5 header file (*.EV5) or its folder", path=p)
         return p
     found = sorted(q for q in p.iterdir() if q.suffix.lower() == ".ev5" and q.is_file())
@@ -153,8 +155,8 @@ def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
                 f"line {lines.get(info.number)}) is not a unit crashlpm knows",
                 path=file,
             )
-        t, y = parse_ev5_channel(read_text(file), path=file)
-        return Channel(info=info, time=t, values=y * known[1])
+        t, y = parse_ev5_channel(read_text(file), path=file, factor=known[1])
+        return Channel(info=info, time=t, values=y)
 
     metadata = dict(header.metadata)
     metadata["header_file"] = str(header_path)

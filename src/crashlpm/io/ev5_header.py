@@ -92,8 +92,8 @@ def _float(text: str) -> float | None:
 
 
 def _int(text: str) -> int | None:
-    text = text.strip()
-    return int(text) if re.fullmatch(r"[+-]?\d+", text) else None
+    text = text.strip()  # at most 18 digits: a 5000-digit 'number' is not an index
+    return int(text) if re.fullmatch(r"[+-]?\d{1,18}", text) else None
 
 
 def _sections(text: str, path) -> tuple[list[str], dict[str, list[tuple[int, list[str]]]]]:
@@ -124,9 +124,10 @@ def _sections(text: str, path) -> tuple[list[str], dict[str, list[tuple[int, lis
                 line=number,
             )
         sections[current].append((number, [f.strip() for f in raw.split("|")]))
-    if not ended:
+    if not ended:  # name the last line there is (a final newline starts no line)
+        last = len(lines) - 1 if len(lines) > 1 and not lines[-1] else len(lines)
         raise FormatError(
-            "no '----- END -----' line: the header is truncated", path=path, line=len(lines)
+            "no '----- END -----' line: the header is truncated", path=path, line=last
         )
     return comments, sections
 
@@ -182,7 +183,7 @@ def _channel(number_line: int, f: list[str], path, warnings: list[str]) -> Chann
     n_samples = None
     if first is not None and last is not None and last >= first:
         n_samples = last - first + 1
-    dt = step_us / 1e6 if step_us is not None and step_us > 0 else None
+    dt = step_us / 1e6 if step_us is not None and step_us / 1e6 > 0 else None
     described = _get(f, len(f)) if len(f) >= 10 else ""
     if described.upper() in _SILENT:
         described = " ".join(p for p in (location, axis, sensor) if p)

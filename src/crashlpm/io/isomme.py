@@ -45,7 +45,8 @@ from .isomme_header import (  # noqa: F401  (re-exported)
     parse_chn,
     parse_mme,
 )
-from .text import decode_bytes, detect_encoding, parse_table, read_text
+from .text import (decode_bytes, detect_encoding, parse_table, path_kind, read_bytes, read_text,
+                   to_si)
 
 __all__ = [
     "ChannelCode",
@@ -58,14 +59,30 @@ __all__ = [
     "read_isomme",
 ]
 
+#: channel header keys that fix the time base and scale: given twice, they must agree
+_TIME_BASE = ("sampling interval", "time of first sample", "number of samples", "unit")
+
+
+def _same(a: str | None, b: str | None) -> bool:
+    """Whether two header values say the same (``1e-4`` and ``1.0E-04`` do)."""
+    try:
+        return float(a) == float(b)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return (a or "").strip().upper() == (b or "").strip().upper()
+
+
 def _channel_header(text: str, *, path, number: int, name: str | None):
     """ChannelInfo from a channel file's header; also the lines and where data start."""
     fields, lines, end = _key_values(text, stop_at_data=True)
     head = {}
     where = {}
     for key, value, line in fields:
-        head.setdefault(_norm(key), value)
-        where.setdefault(_norm(key), line)
+        k = _norm(key)
+        if k in _TIME_BASE and k in head and not _same(value, head[k]):
+            raise FormatError(f"'{key}' is given twice, {head[k]!r} on line {where[k]} and "
+                              f"{value!r}: which one holds?", path=path, line=line)
+        head.setdefault(k, value)
+        where.setdefault(k, line)
 
     def need_float(key: str) -> float:
         value = head.get(key)
@@ -88,8 +105,8 @@ def _channel_header(text: str, *, path, number: int, name: str | None):
     n_declared = None
     if head.get("number of samples") is not None:
         text_n = head["number of samples"]
-        if not re.fullmatch(r"\d+", text_n):
-            raise FormatError(f"'Number of samples' is {text_n!r}; expected a whole number",
+        if not re.fullmatch(r"\d{1,18}", text_n):
+            raise FormatError(f"'Number of samples' is {text_n[:40]!r}; expected a whole number",
                               path=path, line=where["number of samples"])
         n_declared = int(text_n)
     unit = head.get("unit") or ""
@@ -104,7 +121,7 @@ def _channel_header(text: str, *, path, number: int, name: str | None):
     digits = re.search(r"\d+", cfc_text)
     cfc = int(digits.group()) if digits else (parts.cfc if parts else None)
     obj = head.get("test object number") or ""
-    vehicle = int(obj) if re.fullmatch(r"[0-9]+", obj) else (parts.vehicle if parts else None)
+    vehicle = int(obj) if re.fullmatch(r"[0-9]{1,9}", obj) else (parts.vehicle if parts else None)
     info = ChannelInfo(
         number=number,
         name=name or head.get("name of the channel") or head.get("channel name") or code,
@@ -124,7 +141,7 @@ def _channel_header(text: str, *, path, number: int, name: str | None):
         dt_s=dt,
         status=head.get("data status") or "",
     )
-    return info, factor, t0, lines, end
+    return info, factor, t0, lines, end, where
 
 
 def parse_channel_file(
@@ -140,29 +157,36 @@ def parse_channel_file(
     ------
     FormatError
         with the line: header without ``Sampling interval`` (> 0) or ``Time
-        of first sample``, an unknown unit, a value that is not a finite
-        number, fewer than 2 values, or a ``Number of samples`` that differs
-        from the values present.
+        of first sample``, one of these, ``Number of samples`` or ``Unit``
+        given twice with different values, an unknown unit, a value that is
+        not a finite number (also once in SI), fewer than 2 values, or a
+        ``Number of samples`` that differs from the values present.
     """
-    info, factor, t0, lines, end = _channel_header(text, path=path, number=number, name=name)
+    info, factor, t0, lines, end, where = _channel_header(text, path=path, number=number,
+                                                          name=name)
     if info.file is None:
         info = replace(info, file="<text>")
     body = "\n" * end + "\n".join(lines[end:])
-    values = parse_table(body, path=path, ncols=1, min_rows=2, what="sample")[:, 0]
+    table = parse_table(body, path=path, ncols=1, min_rows=2, what="sample")
+    values = to_si(table, 0, factor, text=body, path=path)
     if info.n_samples is not None and info.n_samples != values.size:
         raise FormatError(
             f"'Number of samples' says {info.n_samples} but the file has {values.size} values",
             path=path,
+            line=where["number of samples"],
         )
-    time = t0 + np.arange(values.size) * info.dt_s
-    if not (np.isfinite(time).all() and (np.diff(time) > 0).all()):
+    with np.errstate(over="ignore", invalid="ignore"):
+        time = t0 + np.arange(values.size) * info.dt_s
+        ok = (np.isfinite(time).all() and (np.diff(time) > 0).all()
+              and np.isfinite(time[-1] - time[0]))
+    if not ok:
         raise FormatError(
             f"'Sampling interval' {info.dt_s!r} s from 'Time of first sample' {t0!r} s does not "
             "give finite, increasing sample times",
             path=path,
+            line=where["sampling interval"],
         )
-    return Channel(info=replace(info, n_samples=int(values.size)), time=time,
-                   values=values * factor)
+    return Channel(info=replace(info, n_samples=int(values.size)), time=time, values=values)
 
 
 def _info_from_code(number: int, name: str, code: str) -> ChannelInfo:
@@ -195,16 +219,20 @@ def _head(path: Path, limit: int = 1 << 16) -> str:
     if not data:
         raise FormatError("the file is empty", path=path)
     if len(data) == limit and b"\n" in data:
-        data = data[: data.rindex(b"\n")]
+        try:
+            return decode_bytes(data[: data.rindex(b"\n")], path=path)
+        except FormatError:  # the cut split a character (UTF-16/32 big-endian): read all
+            return read_text(path)
     return decode_bytes(data, path=path)
 
 
 def _locate(path: str | os.PathLike[str]) -> Path:
     p = Path(path)
-    if not p.exists():
+    kind = path_kind(p)
+    if kind is None:
         raise FormatError("no such file or folder", path=p)
-    if p.is_file():
-        if p.suffix.lower() != ".mme":
+    if kind != "folder":
+        if kind != "file" or p.suffix.lower() != ".mme":
             raise FormatError("expected an ISO-MME .mme file or its folder", path=p)
         return p
     found = sorted(q for q in p.iterdir() if q.suffix.lower() == ".mme" and q.is_file())
@@ -240,9 +268,7 @@ def read_isomme(path: str | os.PathLike[str]) -> CrashTest:
         header (``.mme``, ``.chn`` or a channel file's header).
     """
     mme_path = _locate(path)
-    mme_bytes = mme_path.read_bytes()
-    if not mme_bytes:
-        raise FormatError("the file is empty", path=mme_path)
+    mme_bytes = read_bytes(mme_path)
     header = parse_mme(decode_bytes(mme_bytes, path=mme_path), path=mme_path)
     stem = mme_path.stem
     channel_dir = _find(mme_path.parent, "Channel")

@@ -4,6 +4,7 @@ and the 16-character channel code (see :mod:`crashlpm.io.isomme`).
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -24,7 +25,9 @@ _QUANTITY = {
 _NUMBER_UNIT = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z/]*)\Z")
 _SPEED = {"km/h": 1 / 3.6, "kmh": 1 / 3.6, "kph": 1 / 3.6, "m/s": 1.0, "mps": 1.0, "mph": 0.44704}
 _MASS = {"kg": 1.0, "t": 1000.0, "g": 1e-3}
-_OBJ = r"(?:of\s+)?(?:the\s+)?(?:test\s*object|tob|object)\s*(\d+)"
+_OBJ = r"(?:of\s+)?(?:the\s+)?(?:test\s*object|tob|object)\s*(\d{1,9})"
+#: test objects a .mme may declare (the channel code has one character for it)
+MAX_TEST_OBJECTS = 99
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,24 @@ def _quantity(value: str, units: dict[str, float], default: str, what: str, path
         raise FormatError(
             f"{what}: unit {m.group(2)!r} is not one of {', '.join(units)}", path=path, line=line
         )
-    return float(m.group(1)) * units[unit]
+    value = float(m.group(1)) * units[unit]
+    if not math.isfinite(value):
+        raise FormatError(f"{what} is {value!r} ({_clip(m.group(1))}); expected a finite number",
+                          path=path, line=line)
+    return value
+
+
+def _object(m: re.Match, key: str, path, line) -> int:
+    """The test object number a key names, at most :data:`MAX_TEST_OBJECTS`."""
+    number = int(m.group(1))
+    if number > MAX_TEST_OBJECTS:
+        raise FormatError(f"'{key}': test object {number}; expected 1 to {MAX_TEST_OBJECTS}",
+                          path=path, line=line)
+    return number
+
+
+def _clip(s: str, limit: int = 40) -> str:
+    return s if len(s) <= limit else s[:limit] + "..."
 
 
 @dataclass(frozen=True)
@@ -151,8 +171,8 @@ def parse_mme(text: str, *, path: str | os.PathLike[str] | None = None) -> MmeHe
     ------
     FormatError
         for no ``Key :Value`` lines at all, or a velocity, mass or number of
-        test objects that is not a number (or has an unknown unit), or a
-        negative mass.
+        test objects that is not a finite number (or has an unknown unit), a
+        negative mass, or more than :data:`MAX_TEST_OBJECTS` test objects.
     """
     fields, _, _ = _key_values(text)
     if not fields:
@@ -171,14 +191,14 @@ def parse_mme(text: str, *, path: str | os.PathLike[str] | None = None) -> MmeHe
         if value is None:
             continue
         if k == "number of test objects":
-            if not re.fullmatch(r"\d+", value):
-                raise FormatError(f"'{key}' is {value!r}; expected a whole number", path=path,
-                                  line=line)
+            if not re.fullmatch(r"\d{1,9}", value) or int(value) > MAX_TEST_OBJECTS:
+                raise FormatError(f"'{key}' is {_clip(value)!r}; expected a whole number up to "
+                                  f"{MAX_TEST_OBJECTS}", path=path, line=line)
             declared = int(value)
         elif m := re.fullmatch(r"(?:impact\s+)?(?:velocity|speed)\s+(?:long(?:itudinal)?\s+)?"
                                + _OBJ + r"(?:\s+lon(?:g(?:itudinal)?)?)?", k):
             default = "km/h" if k.startswith("impact") else "m/s"
-            objects.setdefault(int(m.group(1)), {})["speed"] = _quantity(
+            objects.setdefault(_object(m, key, path, line), {})["speed"] = _quantity(
                 value, _SPEED, default, f"'{key}'", path, line)
         elif k in ("impact velocity", "impact speed", "test speed"):
             impact = _quantity(value, _SPEED, "km/h", f"'{key}'", path, line)
@@ -189,9 +209,9 @@ def parse_mme(text: str, *, path: str | os.PathLike[str] | None = None) -> MmeHe
             if mass == 0:
                 warnings.append(f"'{key}' is 0 (line {line}); taken as not given")
             else:
-                objects.setdefault(int(m.group(1)), {})["mass"] = mass
+                objects.setdefault(_object(m, key, path, line), {})["mass"] = mass
         elif m := re.fullmatch(r"name\s+" + _OBJ, k):
-            objects.setdefault(int(m.group(1)), {})["name"] = value
+            objects.setdefault(_object(m, key, path, line), {})["name"] = value
     count = declared if declared is not None else max(objects, default=0)
     if count == 0 and impact is not None:
         count = 1
@@ -258,11 +278,11 @@ def parse_chn(text: str, *, path: str | os.PathLike[str] | None = None) -> ChnTa
     for key, value, line in fields:
         k = _norm(key)
         if k == "number of channels":
-            if value is None or not re.fullmatch(r"\d+", value):
-                raise FormatError(f"'Number of channels' is {value!r}; expected a whole number",
-                                  path=path, line=line)
+            if value is None or not re.fullmatch(r"\d{1,9}", value):
+                raise FormatError(f"'Number of channels' is {_clip(value or '')!r}; expected a "
+                                  "whole number", path=path, line=line)
             declared, declared_line = int(value), line
-        elif m := re.fullmatch(r"name of channel\s*(\d+)", k):
+        elif m := re.fullmatch(r"name of channel\s*(\d{1,9})", k):
             number = int(m.group(1))
             if number in entries:
                 raise FormatError(f"channel {number} is listed twice", path=path, line=line)

@@ -17,6 +17,7 @@ from .csvtest import read_csv, vehicle_from_options
 from .ev5 import read_ev5
 from .isomme import read_isomme
 from .test import CrashTest
+from .text import path_kind
 
 __all__ = ["read_test", "detect_format", "FORMATS"]
 
@@ -37,9 +38,12 @@ def detect_format(path: str | os.PathLike[str]) -> str:
         if the path does not exist or is none of the understood formats.
     """
     p = Path(path)
-    if not p.exists():
+    kind = path_kind(p)
+    if kind is None:
         raise FormatError(f"no such file or folder (expected {_UNDERSTOOD})", path=p)
-    if p.is_dir():
+    if kind == "other":
+        raise FormatError(f"not a regular file or folder (expected {_UNDERSTOOD})", path=p)
+    if kind == "folder":
         suffixes = {q.suffix.lower() for q in p.iterdir() if q.is_file()}
         if ".ev5" in suffixes:
             return "ev5"
@@ -100,7 +104,7 @@ def read_test(
         if key not in FORMATS:
             raise InputError(f"unknown format {fmt!r}; use one of ev5, iso-mme, csv")
         kind = FORMATS[key]
-        if not Path(path).exists():
+        if path_kind(path) is None:
             raise FormatError("no such file or folder", path=path)
     else:
         kind = detect_format(path)

@@ -15,16 +15,20 @@ first offending line (1-based) and what was expected.
 from __future__ import annotations
 
 import codecs
+import errno
 import io
+import math
 import os
 import re
+import stat
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import FormatError
 
-__all__ = ["detect_encoding", "decode_bytes", "read_bytes", "read_text", "parse_table"]
+__all__ = ["detect_encoding", "decode_bytes", "path_kind", "read_bytes", "read_text",
+           "parse_table", "to_si"]
 
 _BOMS = (
     (codecs.BOM_UTF32_LE, "utf-32"),
@@ -109,13 +113,35 @@ def decode_bytes(data: bytes, *, path: str | os.PathLike[str] | None = None) -> 
     return text
 
 
-def read_bytes(path: str | os.PathLike[str]) -> bytes:
-    """A file's bytes; FormatError (naming it) if missing, a folder or empty."""
+def path_kind(path: str | os.PathLike[str]) -> str | None:
+    """``"file"``, ``"folder"``, ``"other"`` (device, pipe, socket) or None (nothing
+    there); FormatError naming the path if the system cannot look at it (a name
+    too long, a loop of symbolic links, no permission)."""
     p = Path(path)
-    if not p.exists():
+    try:
+        mode = p.stat().st_mode
+    except ValueError:  # an embedded NUL: no file has that name
+        return None
+    except OSError as exc:
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR):
+            return None
+        raise FormatError(f"cannot look at the path ({exc.strerror or exc})", path=p) from None
+    if stat.S_ISDIR(mode):
+        return "folder"
+    return "file" if stat.S_ISREG(mode) else "other"
+
+
+def read_bytes(path: str | os.PathLike[str]) -> bytes:
+    """A file's bytes; FormatError (naming it) if missing, a folder, not a
+    regular file, unreadable or empty."""
+    p = Path(path)
+    kind = path_kind(p)
+    if kind is None:
         raise FormatError("no such file", path=p)
-    if p.is_dir():
+    if kind == "folder":
         raise FormatError("is a folder, expected a file", path=p)
+    if kind == "other":
+        raise FormatError("not a regular file (a device, pipe or socket)", path=p)
     try:
         data = p.read_bytes()
     except OSError as exc:
@@ -196,7 +222,8 @@ def parse_table(
     FormatError
         with the file and the 1-based line of the first problem: no data,
         too few rows, wrong number of columns, a value that is not a number,
-        a NaN or infinite value, or the ``increasing`` column not increasing.
+        a NaN or infinite value, or the ``increasing`` column not increasing
+        (or spanning more than a float holds).
     """
     text = _normalise_newlines(text)
     table = _fast(text, ncols=ncols, delimiter=delimiter)
@@ -242,8 +269,11 @@ def _acceptable(table: np.ndarray, ncols, min_rows, increasing) -> bool:
     if increasing is not None:
         if table.shape[1] <= increasing:
             return False
-        if table.shape[0] > 1 and not (np.diff(table[:, increasing]) > 0).all():
-            return False
+        with np.errstate(over="ignore", invalid="ignore"):
+            if table.shape[0] > 1 and not (np.diff(table[:, increasing]) > 0).all():
+                return False
+            if not np.isfinite(table[-1, increasing] - table[0, increasing]):
+                return False
     return True
 
 
@@ -297,6 +327,14 @@ def _slow(text, *, path, ncols, delimiter, first_line, min_rows, increasing, wha
                     path=path,
                     line=number,
                 )
+            if not math.isfinite(values[increasing] - rows[0][increasing]):
+                raise FormatError(
+                    f"column {increasing + 1} (time): {values[increasing]:.9g} is too far from "
+                    f"the first time {rows[0][increasing]:.9g} (line {lines[0]}): the time "
+                    "span overflows",
+                    path=path,
+                    line=number,
+                )
         rows.append(values)
         lines.append(number)
     if not rows:
@@ -308,6 +346,48 @@ def _slow(text, *, path, ncols, delimiter, first_line, min_rows, increasing, wha
             line=lines[-1],
         )
     return np.array(rows, dtype=float).reshape(len(rows), ncols)
+
+
+def to_si(
+    table: np.ndarray,
+    column: int,
+    factor: float,
+    *,
+    text: str,
+    path: str | os.PathLike[str] | None = None,
+    first_line: int = 1,
+) -> np.ndarray:
+    """Column ``column`` (0-based) of :func:`parse_table`'s result for ``text``
+    times ``factor`` (file unit to SI, 9.80665 for g), checked to stay finite.
+
+    Raises
+    ------
+    FormatError
+        with the line of the first value that overflows in SI (above 1.8e307 g).
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        values = table[:, column] * factor
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise FormatError(
+            f"column {column + 1}: value {table[row, column]:.9g} overflows once converted "
+            f"to SI (x {factor:g})",
+            path=path,
+            line=_row_line(text, row, first_line),
+        )
+    return values
+
+
+def _row_line(text: str, row: int, first_line: int) -> int | None:
+    """The line number of the ``row``-th data (non-blank) line of ``text``."""
+    k = -1
+    for number, line in enumerate(_normalise_newlines(text).split("\n"), start=first_line):
+        if line.strip():
+            k += 1
+            if k == row:
+                return number
+    return None
 
 
 def _show(s: str, limit: int = 40) -> str:

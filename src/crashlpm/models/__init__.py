@@ -48,6 +48,7 @@ from .params import ParameterSpec, piecewise_names, piecewise_specs
 from .reference import kelvin_piecewise_python
 from .registry import MODEL_OPTIONS, MODELS, get_model, model_for_parameters, model_from_dict
 from .results import BatchResult, BodyResponse, ObjectiveTerms, SimulationResult
+from .stability import SCHEME_FACTOR, StepLimit, stable_step
 from .twovehicle import TwoVehicleModel
 
 __all__ = [
@@ -73,6 +74,9 @@ __all__ = [
     "BatchResult",
     "BodyResponse",
     "ObjectiveTerms",
+    "StepLimit",
+    "stable_step",
+    "SCHEME_FACTOR",
     "ExponentialFit",
     "Identification",
     "fit_exponentials",

@@ -16,9 +16,22 @@ compiled kernel:
     :class:`~crashlpm.models.objective.Reference` holds the test).
 
 Every run flags each set instead of raising: ``diverged`` (crush beyond
-``crush_limit_m``, more kinetic energy at the end than at the start, or
-non-finite), ``nonfinite`` (NaN/inf) and ``unphysical`` (stiffness or
-damping below zero while in contact, clamped at zero).
+``crush_limit_m``, more kinetic energy at the end than at the start,
+non-finite, or a step beyond the scheme's stability limit for the stiffness
+and damping the run met), ``nonfinite`` (NaN/inf) and ``unphysical``
+(stiffness or damping below zero while in contact, clamped at zero).
+
+The step guard (:mod:`crashlpm.models.stability`): after every run the
+sets whose step was beyond the scheme's stability limit for the tangent
+stiffness and damping over the range they met are flagged ``unstable`` and
+``diverged``. ``simulate`` (one set: a user's explicit input) raises
+:class:`~crashlpm.errors.ParameterError` instead, naming ``dt``, the limit
+and the parameter behind it, before any result exists
+(``step_check="error"``, its default); ``simulate_batch`` (populations:
+calibration, predictions, studies) flags (``step_check="flag"``, its
+default) so that one bad set never stops the others. Calibration's costs
+make flagged sets ``inf``. :meth:`Model.step_limit` gives the limit before
+running, over the expected crush.
 
 Integration schemes (``scheme=``):
 
@@ -51,9 +64,20 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError, ParameterError
-from ..signals.checks import as_series, uniform_step
+from .checks import (
+    DEFAULT_DT,
+    DEFAULT_DURATION,
+    SCHEMES,
+    STEP_CHECKS,
+    _check_limit,
+    _check_step_mode,
+    _per_set,
+    scheme_code,
+    time_grid,
+)
 from .params import ParameterSpec, parameter_dict, parameter_matrix, parameter_vector
 from .results import BatchResult, ObjectiveTerms, SimulationResult
+from .stability import StepLimit, stable_step
 
 __all__ = [
     "Model",
@@ -66,69 +90,14 @@ __all__ = [
     "DEFAULT_DURATION",
     "DEFAULT_CRUSH_LIMIT",
     "time_grid",
+    "STEP_CHECKS",
 ]
 
-#: scheme name -> kernel code
-SCHEMES = {"euler-seed": 0, "verlet": 1, "rk4": 2}
 DEFAULT_SCHEME = "verlet"
 #: contact rules of the barrier element
 CONTACTS = ("compression", "bilateral")
-DEFAULT_DT = 1.0e-4
-DEFAULT_DURATION = 0.2
 #: crush beyond which a run counts as diverged, m (a car front is ~1 m deep)
 DEFAULT_CRUSH_LIMIT = 3.0
-
-
-def scheme_code(scheme: str) -> int:
-    try:
-        return SCHEMES[scheme]
-    except (KeyError, TypeError):
-        raise InputError(
-            f"unknown scheme {scheme!r} (expected {', '.join(SCHEMES)})"
-        ) from None
-
-
-def time_grid(*, time=None, dt: float | None = None,
-              duration: float | None = None) -> tuple[float, int]:
-    """``(dt, n_samples)`` of a run: from a uniform ``time`` from 0, or ``dt``/``duration``."""
-    if time is not None:
-        if dt is not None or duration is not None:
-            raise InputError("give either time or dt/duration, not both")
-        t = np.asarray(time, dtype=float)
-        as_series(t, t, name="time", min_samples=2)
-        if abs(t[0]) > 1e-9 * max(1.0, abs(t[-1])):
-            raise InputError(f"time must start at contact, t = 0 s (starts at {t[0]:.6g} s)")
-        return uniform_step(t, name="time"), int(t.size)
-    dt = DEFAULT_DT if dt is None else dt
-    duration = DEFAULT_DURATION if duration is None else duration
-    for name, val in (("dt", dt), ("duration", duration)):
-        if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-            raise InputError(f"{name} must be a positive number of seconds, got {val!r}")
-    n = int(round(duration / dt)) + 1
-    if n < 2:
-        raise InputError(f"duration {duration!r} s is shorter than one step of {dt!r} s")
-    if n > 50_000_000:
-        raise InputError(f"{n} samples: duration/dt is too large")
-    return float(dt), n
-
-
-def _check_limit(crush_limit_m) -> float:
-    if not (isinstance(crush_limit_m, (int, float)) and math.isfinite(crush_limit_m)
-            and crush_limit_m > 0):
-        raise InputError(f"crush_limit_m must be a positive number of metres, got {crush_limit_m!r}")
-    return float(crush_limit_m)
-
-
-def _per_set(value, n_sets: int, name: str, *, positive: bool = True) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim > 1 or (arr.ndim == 1 and arr.size not in (1, n_sets)):
-        raise InputError(f"{name} must be a number or one value per set ({n_sets})")
-    arr = np.broadcast_to(arr.ravel() if arr.ndim else arr, (n_sets,)).astype(float)
-    bad = ~np.isfinite(arr) | ((arr <= 0) if positive else np.zeros(n_sets, bool))
-    if bad.any():
-        what = "positive" if positive else "finite"
-        raise InputError(f"{name} must be {what}, got {arr[int(np.argmax(bad))]!r}")
-    return np.ascontiguousarray(arr)
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,20 +164,26 @@ class Model:
     def simulate(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
                  time=None, dt=None, duration=None, scheme: str = DEFAULT_SCHEME,
                  extrapolation: str = "linear",
-                 crush_limit_m: float = DEFAULT_CRUSH_LIMIT) -> SimulationResult:
-        """One run (a batch of one). See :meth:`simulate_batch`."""
+                 crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
+                 step_check: str = "error") -> SimulationResult:
+        """One run (a batch of one). See :meth:`simulate_batch`; here ``step_check``
+        defaults to ``"error"``: a step beyond the stability limit raises
+        :class:`~crashlpm.errors.ParameterError` naming ``dt``, the limit and
+        the parameter behind it."""
         P = self.matrix(params)
         if P.shape[0] != 1:
             raise ParameterError(f"simulate takes one parameter set, got {P.shape[0]}")
         return self.simulate_batch(
             P, mass_kg=mass_kg, speed_mps=speed_mps, mass2_kg=mass2_kg,
             speed2_mps=speed2_mps, time=time, dt=dt, duration=duration, scheme=scheme,
-            extrapolation=extrapolation, crush_limit_m=crush_limit_m).result(0)
+            extrapolation=extrapolation, crush_limit_m=crush_limit_m,
+            step_check=step_check).result(0)
 
     def simulate_batch(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
                        time=None, dt=None, duration=None, scheme: str = DEFAULT_SCHEME,
                        extrapolation: str = "linear",
-                       crush_limit_m: float = DEFAULT_CRUSH_LIMIT) -> BatchResult:
+                       crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
+                       step_check: str = "flag") -> BatchResult:
         """Full responses of a population.
 
         Parameters
@@ -227,8 +202,23 @@ class Model:
             (seed 000 Eq 6) or hold the end values.
         crush_limit_m : float
             Crush beyond which a set is flagged diverged, m.
+        step_check : {"flag", "error"}
+            What to do with a set whose step was beyond the scheme's
+            stability limit over the range it met: flag it ``unstable`` and
+            ``diverged`` (default), or raise
+            :class:`~crashlpm.errors.ParameterError` (``simulate``'s default).
+
+        Raises
+        ------
+        ParameterError
+            for parameters that are missing, non-finite or out of sign, and
+            (``step_check="error"``) a step beyond the stability limit,
+            naming the set, ``dt``, the limit and the parameter behind it.
+        InputError
+            for a non-positive or non-finite mass, speed, step or duration.
         """
         code = scheme_code(scheme)
+        _check_step_mode(step_check)
         _check_limit(crush_limit_m)
         dtv, n = time_grid(time=time, dt=dt, duration=duration)
         P = self.matrix(params)
@@ -239,13 +229,64 @@ class Model:
         out, terms, track = self._kernel(prep, ref, wts, code, dtv, n, True, 4)
         t = np.arange(n) * dtv
         x, v, a, f, extra = self._responses(prep, out, t)
-        flags = self._flags(out[:, -1], terms, track, crush_limit_m,
-                            self._energy_ratio(prep, out[:, -1]))
+        last = out[:, -1]
+        flags = self._flags(last, terms, track, crush_limit_m, self._energy_ratio(prep, last))
+        after = self._step_limit(prep, dtv, scheme, (last, track), crush_limit_m, P)
+        if step_check == "error" and after.unstable.any():
+            j = int(np.argmax(after.unstable))
+            raise ParameterError(after.message(j, single=P.shape[0] == 1))
+        flags["diverged"] = flags["diverged"] | after.unstable
         return BatchResult(
             model=self.name, options=self.options(), parameter_names=self.parameter_names,
             parameters=P, body_names=self.body_names, masses_kg=prep.masses,
             speeds_mps=prep.speeds, t=t, x=x, v=v, a=a, force=f, extra=extra,
-            scheme=scheme, dt_s=dtv, extrapolation=extrapolation, **flags)
+            scheme=scheme, dt_s=dtv, extrapolation=extrapolation, **flags,
+            unstable=after.unstable, step_limit_s=after.limit_s)
+
+    def step_limit(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
+                   time=None, dt=None, scheme: str = DEFAULT_SCHEME,
+                   extrapolation: str = "linear",
+                   crush_limit_m: float = DEFAULT_CRUSH_LIMIT) -> StepLimit:
+        """Largest stable step of each set, before running.
+
+        The tangent stiffness and damping of every element over the expected
+        range (crush up to the energy bound: the spring alone storing all the
+        kinetic energy; speed ``0..v0``) give the highest natural frequency
+        ``omega`` and damping rate ``gamma = c/m``, and the limit
+        ``2 / (gamma + sqrt(omega^2 + gamma^2))`` of velocity Verlet (see
+        :mod:`crashlpm.models.stability` for each scheme).
+
+        Parameters are those of :meth:`simulate_batch`; ``dt`` (or ``time``)
+        is the step checked (default 1e-4 s).
+
+        Returns
+        -------
+        StepLimit
+            ``limit_s``, ``omega_rad_s``, ``rate_1_s`` per set, ``unstable``
+            and ``message(j)``.
+        """
+        scheme_code(scheme)
+        _check_limit(crush_limit_m)
+        if time is not None:
+            dtv, _ = time_grid(time=time)
+        else:
+            dtv = DEFAULT_DT if dt is None else dt
+            if not (isinstance(dtv, (int, float)) and math.isfinite(dtv) and dtv > 0):
+                raise InputError(f"dt must be a positive number of seconds, got {dtv!r}")
+        P = self.matrix(params)
+        prep = self._prepare_all(P, mass_kg, speed_mps, mass2_kg, speed2_mps, extrapolation)
+        return self._step_limit(prep, float(dtv), scheme, None, crush_limit_m, P)
+
+    def _step_limit(self, prep, dt: float, scheme: str, run, crush_limit_m: float,
+                    P=None) -> StepLimit:
+        """:class:`StepLimit` of a prepared population: ``run = None`` for the
+        expected range, or ``(last state, track)`` of a kernel call."""
+        w2, rate, parts = self._step_rates(prep, run, crush_limit_m)
+        omega = np.sqrt(w2)
+        return StepLimit(dt_s=float(dt), scheme=scheme, limit_s=stable_step(omega, rate, scheme),
+                         omega_rad_s=omega, rate_1_s=rate,
+                         basis="expected" if run is None else "run", parts_fn=parts,
+                         parameters=P)
 
     def objective(self, params, reference: Reference, *, mass_kg, speed_mps, mass2_kg=None,
                   speed2_mps=None, scheme: str = DEFAULT_SCHEME,
@@ -283,7 +324,7 @@ class Model:
             raise ParameterError("empty parameter population")
         if cache is not None and ns in cache:
             return self._prepare(P, *cache[ns], extrapolation)
-        m1 = _per_set(mass_kg, ns, "mass_kg")
+        m1 = _per_set(mass_kg, ns, "mass_kg", mass=True)
         v1 = _per_set(speed_mps, ns, "speed_mps", positive=self.second_speed is False)
         if self.second_mass is None:
             if mass2_kg is not None or speed2_mps is not None:
@@ -292,7 +333,7 @@ class Model:
         else:
             if mass2_kg is None:
                 raise InputError(f"model {self.name!r} needs mass2_kg ({self.second_mass})")
-            m2 = _per_set(mass2_kg, ns, "mass2_kg")
+            m2 = _per_set(mass2_kg, ns, "mass2_kg", mass=True)
             if speed2_mps is not None and not self.second_speed:
                 raise InputError(f"model {self.name!r}: speed2 does not apply "
                                  "(both bodies start at the impact speed)")
@@ -321,6 +362,13 @@ class Model:
         raise NotImplementedError
 
     def _kernel(self, prep: Prepared, ref, wts, code, dt, n, store, nterm):
+        raise NotImplementedError
+
+    def _step_rates(self, prep: Prepared, run, crush_limit_m: float):
+        """``(omega^2, gamma, parts)``: per set, the squared highest natural frequency
+        and the highest damping rate of the tangent stiffness and damping over
+        the expected range (``run`` None) or the range of a run (``(last state,
+        track)``), and a callable building the lines' :class:`Part` s."""
         raise NotImplementedError
 
     def _responses(self, prep: Prepared, out, t):

@@ -43,7 +43,7 @@ from ..errors import InputError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .occupant import chain_responses, run_chain
+from .occupant import chain_rates, chain_responses, run_chain
 from .params import ParameterSpec
 
 __all__ = ["DoubleSMDModel", "StateSpace"]
@@ -56,6 +56,13 @@ _SPECS = (
     ParameterSpec("c2", "N*s/m", 0.0, 1.0e6, 1.1e4, "chassis to compartment damping",
                   "damping"),
 )
+
+
+#: the two links as elements (names k1/c1 and k2/c2), for the step guard's messages
+_LINK1 = Element("linear", what="chassis to barrier link")
+_LINK2 = Element("linear", what="chassis to compartment link")
+object.__setattr__(_LINK1, "specs", _SPECS[:2])
+object.__setattr__(_LINK2, "specs", _SPECS[2:])
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,6 +213,11 @@ class DoubleSMDModel(Model):
         return run_chain(prep.args["e1"], prep.args["e2"], prep.args["body"], ref, wts, code,
                          gate1=gate, floor1=floor, slack=-np.inf, shift=0.0,
                          floor2=-np.inf, dt=dt, n=n, store=store, nterm=nterm)
+
+    def _step_rates(self, prep, run, crush_limit_m):
+        return chain_rates(prep.args["e1"], prep.args["e2"], prep.args["body"], run,
+                           crush_limit_m, elements=(_LINK1, _LINK2), offset2=2,
+                           bilateral1=self.contact == "bilateral", link_lo=-np.inf, shift=0.0)
 
     def _energy_ratio(self, prep, last):
         m = prep.masses

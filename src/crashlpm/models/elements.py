@@ -186,45 +186,37 @@ class Element:
             )
         cols = np.asarray(cols, dtype=float)
         ns = cols.shape[0]
-        lin = np.zeros((10, ns))
         nh = self.n_hinges
-        hk = np.zeros((nh, ns))
-        hb = np.zeros((nh, ns))
-        hc = np.zeros((nh, ns))
-        hw = np.zeros((nh, ns))
+        if self.kind == "piecewise":
+            return self._piecewise(cols, nh, extrapolation == "hold", first_set)
+        lin = np.zeros((10, ns))
+        e = np.zeros((0, ns))
         lin[3], lin[8] = -np.inf, -np.inf
         lin[4], lin[9] = np.inf, np.inf
         if self.kind == "linear":
             lin[0], lin[5] = cols[:, 0], cols[:, 1]
-        elif self.kind == "cubic":
-            lin[0], lin[2], lin[5], lin[7] = cols[:, 0], cols[:, 1], cols[:, 2], cols[:, 3]
         else:
-            n = nh
-            ks = cols[:, 0:n + 2]
-            xs = cols[:, n + 2:2 * n + 3]
-            cs = cols[:, 2 * n + 3:3 * n + 5]
-            vs = cols[:, 3 * n + 5:4 * n + 6]
-            self._check_order(xs, "x", first_set)
-            self._check_order(vs, "v", first_set)
-            sk = np.empty((ns, n + 1))
-            sc = np.empty((ns, n + 1))
-            sk[:, 0] = (ks[:, 1] - ks[:, 0]) / xs[:, 0]
-            sc[:, 0] = (cs[:, 1] - cs[:, 0]) / vs[:, 0]
-            if n:
-                sk[:, 1:] = (ks[:, 2:] - ks[:, 1:-1]) / (xs[:, 1:] - xs[:, :-1])
-                sc[:, 1:] = (cs[:, 2:] - cs[:, 1:-1]) / (vs[:, 1:] - vs[:, :-1])
-            lin[0], lin[1] = ks[:, 0], sk[:, 0]
-            lin[5], lin[6] = cs[:, 0], sc[:, 0]
-            if n:
-                hk[:] = (sk[:, 1:] - sk[:, :-1]).T
-                hb[:] = xs[:, :n].T
-                hc[:] = (sc[:, 1:] - sc[:, :-1]).T
-                hw[:] = vs[:, :n].T
-            if extrapolation == "hold":
-                lin[3], lin[4] = 0.0, xs[:, -1]
-                lin[8], lin[9] = 0.0, vs[:, -1]
-        c = np.ascontiguousarray
-        return ElementCoefficients(c(lin), c(hk), c(hb), c(hc), c(hw))
+            lin[0], lin[2], lin[5], lin[7] = cols[:, 0], cols[:, 1], cols[:, 2], cols[:, 3]
+        return ElementCoefficients(lin, e, e, e.copy(), e.copy())
+
+    def _piecewise(self, cols: np.ndarray, n: int, hold: bool,
+                   first_set: int) -> ElementCoefficients:
+        """Hinge form of piecewise lines (compiled; see :mod:`.kernel_coef`)."""
+        from .kernel_coef import piecewise_coefficients
+
+        ns = cols.shape[0]
+        lin = np.empty((10, ns))
+        hk, hb, hc, hw = (np.empty((n, ns)) for _ in range(4))
+        bad = piecewise_coefficients(np.ascontiguousarray(cols, dtype=np.float64), int(n),
+                                     int(bool(hold)), lin, hk, hb, hc, hw)
+        if bad >= 0:
+            line, rest = divmod(int(bad), ns * (n + 1))
+            i, q = divmod(rest, n + 1)
+            off = n + 2 if line == 0 else 3 * n + 5
+            letter = "x" if line == 0 else "v"
+            self._check_order(cols[i:i + 1, off:off + n + 1], letter, first_set + i)
+            raise AssertionError("unreachable: the order check must fail")  # pragma: no cover
+        return ElementCoefficients(lin, hk, hb, hc, hw)
 
     def _check_order(self, xs: np.ndarray, letter: str, first_set: int) -> None:
         bad = np.empty(xs.shape, dtype=bool)

@@ -44,6 +44,7 @@ from .base import CONTACTS, Model, Prepared
 from .elements import Element, ElementCoefficients
 from .kernel_sdof import sdof_kernel
 from .params import ParameterSpec
+from .stability import R_CT, R_KMAX, R_KT, energy_reach, line_parts, sdof_rates, tangents
 
 __all__ = ["KelvinModel", "UNLOADING", "run_sdof", "contact_limits"]
 
@@ -198,6 +199,27 @@ class KelvinModel(Model):
     def _responses(self, prep, out, t):
         x, v, a, f = (np.ascontiguousarray(out[k].T)[:, None, :] for k in range(4))
         return x, v, a, f, {}
+
+    def _step_rates(self, prep, run, crush_limit_m):
+        coef = prep.args["coef"]
+        body = prep.args["body"]
+        m_inv, v0 = body[0], body[1]
+        plastic = self.unloading == "plastic"
+        bilateral = self.contact == "bilateral"
+        if run is None:
+            reach = energy_reach(coef, 0.5 * v0 * v0 / m_inv, crush_limit_m)
+            T = tangents(coef, -reach if bilateral else 0.0, reach, 0.0, v0)
+            with np.errstate(over="ignore", invalid="ignore"):
+                kt = np.maximum(T[R_KT], body[2] * T[R_KMAX]) if plastic else T[R_KT]
+                w2, rate = kt * m_inv, T[R_CT] * m_inv
+        else:  # one compiled pass: this runs after every population of a calibration
+            last, track = run
+            T = np.empty((8, prep.n_sets))
+            sdof_rates(coef.lin, coef.hk, coef.hb, coef.hc, coef.hw, body, last[0], last[1],
+                       track[0], int(plastic), int(bilateral), T)
+            kt, w2, rate = T[R_KT], T[6], T[7]
+        return w2, rate, lambda: line_parts(self.element, T, offset=0, mass=1.0 / m_inv,
+                                            k_rate=w2, c_rate=rate, k_tangent=kt)
 
     def spring_force(self, params, x) -> np.ndarray:
         """Loading-curve spring force ``k(x) x`` of one set at crushes ``x``, N."""

@@ -147,11 +147,14 @@ class ObjectiveEvaluator:
         dt, n = self.reference._grid
         out, terms, track = m._kernel(prep, self.ref, self.wts, self.code, dt, n, False,
                                       self.nterm)
-        flags = m._flags(out[:, 0], terms, track, self.crush_limit_m,
-                         m._energy_ratio(prep, out[:, 0]))
+        last = out[:, 0]
+        flags = m._flags(last, terms, track, self.crush_limit_m, m._energy_ratio(prep, last))
+        unstable = m._step_limit(prep, dt, self.scheme, (last, track), self.crush_limit_m,
+                                 P).unstable
+        flags["diverged"] = flags["diverged"] | unstable
         t4 = np.transpose(terms, (2, 0, 1)).copy()  # (n_sets, n_bodies, 4)
         t4[flags["nonfinite"]] = np.inf
         t4[~np.isfinite(t4)] = np.inf
         return ObjectiveTerms(
             sae_a=t4[:, :, 0], sse_x=t4[:, :, 1], sse_v=t4[:, :, 2], sse_a=t4[:, :, 3],
-            weight_sum=self.weight_sum, scheme=self.scheme, **flags)
+            weight_sum=self.weight_sum, scheme=self.scheme, unstable=unstable, **flags)

@@ -45,6 +45,7 @@ from .elements import Element
 from .kelvin import contact_limits
 from .kernel_2dof import chain_kernel
 from .params import ParameterSpec
+from .stability import R_CT, R_KT, energy_reach, largest_eig, line_parts, tangents
 
 __all__ = ["OccupantModel", "run_chain"]
 
@@ -66,6 +67,58 @@ def run_chain(e1, e2, body, ref, wts, code, *, gate1, floor1, slack, shift, floo
                  int(code), int(nterm), float(gate1), float(floor1), float(slack), float(shift),
                  float(floor2), float(dt), int(n), int(bool(store)), out, terms, track)
     return out, terms, track
+
+
+def chain_rates(e1, e2, body, run, crush_limit_m, *, elements, offset2: int,
+                bilateral1: bool, link_lo: float, shift: float):
+    """``(omega^2, gamma, parts)`` of a two-mass chain (see :mod:`~crashlpm.models.stability`).
+
+    Element 1 (barrier) acts on ``x1``, element 2 on ``d = x2 - x1 - shift``;
+    ``link_lo`` is the lowest ``d`` the link acts at (0 for a restraint that
+    engages at the slack, -inf for a permanent link).
+    """
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        return _chain_rates(e1, e2, body, run, crush_limit_m, elements=elements,
+                            offset2=offset2, bilateral1=bilateral1, link_lo=link_lo,
+                            shift=shift)
+
+
+def _chain_rates(e1, e2, body, run, crush_limit_m, *, elements, offset2, bilateral1, link_lo,
+                 shift):
+    m1, m2 = 1.0 / body[0], 1.0 / body[1]
+    v0 = body[2]
+    if run is None:
+        e = 0.5 * (m1 + m2) * v0 * v0
+        x1 = energy_reach(e1, e, crush_limit_m)
+        d_hi = energy_reach(e2, e, crush_limit_m)
+        x1_lo = -x1 if bilateral1 else 0.0
+        v1_lo = w_lo = 0.0
+        w_hi = v0
+    else:
+        last, track = run
+        x1 = track[0]
+        d_hi = track[2] - shift
+        x1_lo = np.minimum(last[0], 0.0) if bilateral1 else 0.0
+        v1_lo = np.minimum(last[1], 0.0)
+        w_lo = np.minimum(last[5] - last[1], 0.0)
+        w_hi = v0 - v1_lo
+    d_lo = np.maximum(-np.abs(d_hi), link_lo)
+    T1 = tangents(e1, x1_lo, x1, v1_lo, v0)
+    T2 = tangents(e2, d_lo, d_hi, w_lo, w_hi)
+    k1, k2, c1, c2 = T1[R_KT], T2[R_KT], T1[R_CT], T2[R_CT]
+    # M^-1 K of the chain: [[(k1 + k2)/m1, -k2/m1], [-k2/m2, k2/m2]]
+    w2 = largest_eig((k1 + k2) / m1, -k2 / m1, -k2 / m2, k2 / m2)
+    rate = largest_eig((c1 + c2) / m1, -c2 / m1, -c2 / m2, c2 / m2)
+
+    def parts():
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            mu = m1 * m2 / (m1 + m2)
+            return (line_parts(elements[0], T1, offset=0, mass=m1, k_rate=k1 / m1,
+                               c_rate=c1 / m1)
+                    + line_parts(elements[1], T2, offset=offset2, mass=mu, k_rate=k2 / mu,
+                                 c_rate=c2 / mu))
+
+    return w2, rate, parts
 
 
 def chain_responses(out):
@@ -146,6 +199,15 @@ class OccupantModel(Model):
         return run_chain(prep.args["e1"], prep.args["e2"], prep.args["body"], ref, wts, code,
                          gate1=gate, floor1=floor, slack=self.slack_m, shift=shift,
                          floor2=floor, dt=dt, n=n, store=store, nterm=nterm)
+
+    def _step_rates(self, prep, run, crush_limit_m):
+        shift = self.slack_m if self.slack_rule == "offset" else 0.0
+        return chain_rates(prep.args["e1"], prep.args["e2"], prep.args["body"], run,
+                           crush_limit_m, elements=(self.structure, self.restraint),
+                           offset2=len(self.structure.specs),
+                           bilateral1=self.contact == "bilateral",
+                           link_lo=-np.inf if self.contact == "bilateral" else 0.0
+                           if self.slack_rule == "offset" else self.slack_m, shift=shift)
 
     def _energy_ratio(self, prep, last):
         m = prep.masses

@@ -75,9 +75,15 @@ class ParameterSpec:
         return asdict(self)
 
     def check(self, value: float, *, where: str = "") -> float:
-        """``value`` as float, or raise :class:`ParameterError`."""
+        """``value`` as float, or raise :class:`ParameterError` (a bool or a string
+        is not a number here, though ``float()`` would take it)."""
         try:
+            if isinstance(value, (bool, str, bytes)):
+                raise TypeError
             v = float(value)
+        except OverflowError:
+            raise ParameterError(f"{where}parameter {self.name!r} is beyond the range of a "
+                                 "float") from None
         except (TypeError, ValueError):
             raise ParameterError(
                 f"{where}parameter {self.name!r} must be a number ({self.unit}), "

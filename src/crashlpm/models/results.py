@@ -81,7 +81,8 @@ class SimulationResult:
     extrapolation : str
         Rule beyond the piecewise lines' ends (``linear`` or ``hold``).
     diverged : bool
-        Crush beyond ``crush_limit_m`` or non-finite state.
+        Crush beyond ``crush_limit_m``, energy gained, non-finite state, or a
+        step beyond the scheme's stability limit (``unstable``).
     nonfinite : bool
         NaN or inf appeared.
     unphysical : bool
@@ -92,6 +93,11 @@ class SimulationResult:
         two-vehicle impact).
     notes : tuple of str
         Plain-language remarks on the flags.
+    unstable : bool
+        The step was beyond the stability limit of the scheme for the
+        stiffness and damping the run met (then ``diverged`` too).
+    step_limit_s : float or None
+        That limit, s (see :mod:`crashlpm.models.stability`).
     """
 
     model: str
@@ -107,6 +113,8 @@ class SimulationResult:
     unphysical: bool
     max_crush_m: float
     notes: tuple[str, ...] = ()
+    unstable: bool = False
+    step_limit_s: float | None = None
 
     @property
     def x(self) -> np.ndarray:
@@ -188,6 +196,10 @@ class BatchResult:
     nonfinite: np.ndarray
     unphysical: np.ndarray
     max_crush_m: np.ndarray
+    #: step beyond the stability limit over the range each set met (see ``diverged``)
+    unstable: np.ndarray | None = None
+    #: that limit per set, s
+    step_limit_s: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.parameters.shape[0])
@@ -203,9 +215,15 @@ class BatchResult:
                 x=self.x[j, b], v=self.v[j, b], a=self.a[j, b], force=self.force[j, b],
                 extra=extra))
         notes = []
+        unstable = bool(self.unstable[j]) if self.unstable is not None else False
+        limit = None if self.step_limit_s is None else float(self.step_limit_s[j])
+        if unstable:
+            notes.append(f"the time step {self.dt_s:.4g} s is larger than the stability limit "
+                         f"{limit:.4g} s of the {self.scheme} scheme for the stiffness and "
+                         "damping this run met: the response is not a solution")
         if self.nonfinite[j]:
             notes.append("the response became NaN or infinite")
-        elif self.diverged[j]:
+        elif self.diverged[j] and not unstable:
             notes.append("the crush grew beyond the crush limit: the structure did not stop the mass")
         if self.unphysical[j]:
             notes.append("stiffness or damping would have been negative (clamped at zero): "
@@ -217,7 +235,7 @@ class BatchResult:
             dt_s=self.dt_s, extrapolation=self.extrapolation,
             diverged=bool(self.diverged[j]), nonfinite=bool(self.nonfinite[j]),
             unphysical=bool(self.unphysical[j]), max_crush_m=float(self.max_crush_m[j]),
-            notes=tuple(notes))
+            notes=tuple(notes), unstable=unstable, step_limit_s=limit)
 
     def to_dict(self) -> dict[str, Any]:
         return {"model": self.model, "n_sets": len(self),
@@ -239,8 +257,11 @@ class ObjectiveTerms:
     weight_sum : ndarray, shape (n_bodies,)
         Sum of the weights (the number of window samples for 0/1 weights).
     diverged, nonfinite, unphysical : ndarray of bool, shape (n_sets,)
+        ``diverged`` includes ``unstable``.
     max_crush_m : ndarray, shape (n_sets,)
     scheme : str
+    unstable : ndarray of bool, shape (n_sets,), optional
+        The step was beyond the stability limit over the range the set met.
     """
 
     sae_a: np.ndarray
@@ -253,8 +274,9 @@ class ObjectiveTerms:
     unphysical: np.ndarray
     max_crush_m: np.ndarray
     scheme: str
+    unstable: np.ndarray | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in (
             "sae_a", "sse_x", "sse_v", "sse_a", "weight_sum", "diverged", "nonfinite",
-            "unphysical", "max_crush_m", "scheme")}
+            "unphysical", "max_crush_m", "scheme", "unstable")}

@@ -43,6 +43,7 @@ from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits, run_sdof
 from .params import ParameterSpec
+from .stability import R_CT, R_KT, Part, energy_reach, series, series_reach, tangents
 
 __all__ = ["TwoVehicleModel"]
 
@@ -127,6 +128,38 @@ class TwoVehicleModel(Model):
         return run_sdof(prep.args["cb"], prep.args["ct"], prep.args["body"],
                         prep.args["maps"], ref, wts, code, series=1, plastic=0, gate=gate,
                         floor=floor, dt=dt, n=n, store=store, nterm=nterm)
+
+    def _step_rates(self, prep, run, crush_limit_m):
+        cb, ct = prep.args["cb"], prep.args["ct"]
+        body = prep.args["body"]
+        m_inv, vc = body[0], body[1]
+        if run is None:
+            e = 0.5 * vc * vc / m_inv
+            top = np.maximum(energy_reach(cb, e, crush_limit_m), energy_reach(ct, e, crush_limit_m))
+            vlo = 0.0
+        else:
+            last, track = run
+            top = track[0]
+            vlo = np.minimum(last[1], 0.0)
+        # each front only as far as the other can push back (one force in series)
+        xb, xt = series_reach(cb, ct, "k", top)
+        wb, wt = series_reach(cb, ct, "c", vc)
+        Tb = tangents(cb, 0.0, xb, vlo, wb)
+        Tt = tangents(ct, 0.0, xt, vlo, wt)
+        ks = series(Tb[R_KT], Tt[R_KT])
+        cs = series(Tb[R_CT], Tt[R_CT])
+        with np.errstate(over="ignore", invalid="ignore"):
+            w2, rate = ks * m_inv, cs * m_inv
+
+        def parts():
+            what = "bullet and target fronts in series"
+            m = np.broadcast_to(1.0 / m_inv, ks.shape)
+            names_k = tuple(s.name for s in self.specs if s.kind == "stiffness")
+            names_c = tuple(s.name for s in self.specs if s.kind == "damping")
+            return (Part(what, "stiffness", names_k, ks, np.broadcast_to(top, ks.shape), m, w2),
+                    Part(what, "damping", names_c, cs, np.broadcast_to(vc, ks.shape), m, rate))
+
+        return w2, rate, parts
 
     def _responses(self, prep, out, t):
         al, ald, aldd, f, split = (np.ascontiguousarray(out[k].T) for k in range(5))

@@ -66,6 +66,9 @@ def load_parameters(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
         obj = json.loads(text)
     except json.JSONDecodeError as exc:
         raise FormatError(f"not valid JSON: {exc.msg}", path=path, line=exc.lineno) from None
+    except (ValueError, RecursionError) as exc:  # integers past 4300 digits, deep nesting
+        what = "nested too deeply" if isinstance(exc, RecursionError) else str(exc)
+        raise FormatError(f"not usable JSON: {what}", path=path) from None
     if not isinstance(obj, dict):
         raise FormatError("expected a JSON object {name: value} or a fit file", path=path)
     if "parameters" in obj:
@@ -87,8 +90,8 @@ def positive_number(fit: Mapping[str, Any], key: str, path: str | None) -> float
     if key not in fit or fit[key] is None:
         return None
     v = fit[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise FormatError(f"\"{key}\" must be a positive number, got {v!r}", path=path)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v) or v <= 0:
+        raise FormatError(f"\"{key}\" must be a positive number, got {_show(v)}", path=path)
     return float(v)
 
 
@@ -96,9 +99,24 @@ def _finite_number(fit: Mapping[str, Any], key: str, path: str | None) -> float 
     if key not in fit or fit[key] is None:
         return None
     v = fit[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise FormatError(f"\"{key}\" must be a finite number, got {v!r}", path=path)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
+        raise FormatError(f"\"{key}\" must be a finite number, got {_show(v)}", path=path)
     return float(v)
+
+
+def _finite(v: int | float) -> bool:
+    """Finite as a float (a JSON integer may be beyond float range)."""
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
+
+
+def _show(v: Any) -> str:
+    if isinstance(v, int) and abs(v) >= 10**30:
+        return f"an integer of {len(str(abs(v)))} digits"
+    text = repr(v)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _range(obj: Any, key: str, default: float, path: str | None) -> tuple[float, float]:
@@ -108,7 +126,7 @@ def _range(obj: Any, key: str, default: float, path: str | None) -> tuple[float,
     if r is None:
         return (default, default)
     ok = (isinstance(r, (list, tuple)) and len(r) == 2
-          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and _finite(v)
                   and v > 0 for v in r) and r[0] <= r[1])
     if not ok:
         raise FormatError(f"\"calibrated_range\".\"{key}\" must be [low, high] with "

@@ -130,7 +130,9 @@ def _run_checks(run: _Run, res):
     rule = run.rule
     if res.diverged or res.nonfinite:
         metrics = {k: math.nan for k in (*METRIC_KEYS, "restitution")}
-        if res.nonfinite:
+        if getattr(res, "unstable", False):
+            warn.append(f"guard: {res.notes[0]}; metrics are null (use a smaller time step)")
+        elif res.nonfinite:
             warn.append("guard: the run became NaN or infinite; metrics are null")
         else:
             warn.append(f"guard: the run diverged (crush beyond {run.limit:g} m or energy "

@@ -100,6 +100,32 @@ def _num(v, scale=1.0) -> str:
     return "&ndash;" if not np.isfinite(f) else f"{f:.4g}"
 
 
+def _check_report_keys(fit: Mapping[str, Any], source: str) -> None:
+    """The optional keys a report reads (``load_fit`` checks the rest)."""
+    from ..errors import FormatError
+
+    for key in ("provenance", "metrics_test", "metrics_model", "objective", "space"):
+        v = fit.get(key)
+        if v is not None and not isinstance(v, Mapping):
+            raise FormatError(f"\"{key}\" must be an object, got {type(v).__name__}",
+                              path=source)
+    fixed = (fit.get("space") or {}).get("fixed")
+    if fixed is not None and not isinstance(fixed, (Mapping, list)):
+        raise FormatError("\"space\".\"fixed\" must be an object or a list", path=source)
+    hist = fit.get("history")
+    if hist is not None:
+        ok = isinstance(hist, list) and all(
+            isinstance(h, list) and len(h) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in h)
+            for h in hist)
+        if not ok:
+            raise FormatError("\"history\" must be a list of [evaluations, best cost] pairs",
+                              path=source)
+    cost = fit.get("cost")
+    if cost is not None and (isinstance(cost, bool) or not isinstance(cost, (int, float))):
+        raise FormatError(f"\"cost\" must be a number, got {cost!r}", path=source)
+
+
 def _test_kinematics(fit: Mapping[str, Any]):
     """The calibration test's conditioned kinematics per body, or (None, note)."""
     prov = fit.get("provenance") or {}
@@ -144,10 +170,13 @@ def build_fit_report(fit: Mapping[str, Any], *, speeds_kmh: Sequence[float] = DE
     source : str
         The fit file's path, for the provenance table.
     """
-    from ..models import model_from_dict
-    from ..predict import predict
+    from ..errors import ParameterError
+    from ..predict import load_fit, predict
 
-    model = model_from_dict(fit, source=source or None)
+    # the whole file is checked first, so every bad value is named with the file
+    checked = load_fit(fit, source=source or None)
+    _check_report_keys(fit, source or "<fit>")
+    model = checked.model
     params = dict(fit["parameters"])
     mass, v0 = float(fit["mass_kg"]), float(fit["speed_kmh"]) / 3.6
     notes: list[str] = []
@@ -160,8 +189,11 @@ def build_fit_report(fit: Mapping[str, Any], *, speeds_kmh: Sequence[float] = DE
     if fit.get("speed2_kmh") is not None and getattr(model, "second_speed", False):
         sim["speed2_mps"] = float(fit["speed2_kmh"]) / 3.6
     t = test[0][1] if test else np.arange(0.0, 0.2 + 5e-5, 1e-4)
-    run = model.simulate(params, time=t, scheme=fit.get("scheme", "verlet"),
-                         extrapolation=fit.get("extrapolation", "linear"), **sim)
+    try:
+        run = model.simulate(params, time=t, scheme=fit.get("scheme", "verlet"),
+                             extrapolation=fit.get("extrapolation", "linear"), **sim)
+    except ParameterError as exc:  # the step guard: name the file and the report's step
+        raise ParameterError(f"{checked.source}: {exc}") from None
     bodies = [(b.name, t, b.a, b.v, b.x) for b in run.bodies]
     figs: dict[str, Any] = {"kinematics": F.kinematics_figure(test, bodies)}
     b0 = run.bodies[0]

@@ -263,6 +263,10 @@ def _step(dt, time) -> float:
     return dt
 
 
+#: the largest FIR order parse_filter takes (the seeds' filter is of order 30)
+MAX_FIR_ORDER = 10_000
+
+
 def parse_filter(spec: str | None) -> dict | None:
     """Parse a filter name as given on the command line.
 
@@ -291,7 +295,7 @@ def parse_filter(spec: str | None) -> dict | None:
             raise InputError(
                 f"unknown filter {spec!r}; expected none, cfc60, cfc180, cfc600, cfc1000 or fir"
             )
-        return {"kind": "cfc", "cfc": int(cfc) if cfc == int(cfc) else cfc}
+        return {"kind": "cfc", "cfc": int(cfc) if cfc < 1e6 and cfc == int(cfc) else cfc}
     if s == "fir":
         return {"kind": "fir", "order": 30, "cutoff_hz": 500.0}
     if s.startswith("fir:"):
@@ -302,6 +306,9 @@ def parse_filter(spec: str | None) -> dict | None:
                 raise ValueError
         except (ValueError, IndexError):
             raise InputError(f"filter {spec!r}: expected fir:<order>:<cutoff_hz>") from None
+        if not 1 <= order <= MAX_FIR_ORDER:
+            raise InputError(f"filter {spec!r}: the FIR order must be 1 to {MAX_FIR_ORDER}, "
+                             f"got {order}")
         return {"kind": "fir", "order": order, "cutoff_hz": cutoff}
     raise InputError(
         f"unknown filter {spec!r}; expected none, cfc60, cfc180, cfc600, cfc1000 or fir"
