@@ -34,7 +34,7 @@ def table(rows: list[dict]) -> str:
         groups.setdefault((r["suite"], r["target"], r["class"]), Counter())[r["outcome"]] += r["n"]
     out = ["| suite | reader / command | class | cases | outcomes |", "|---|---|---|---:|---|"]
     for (s, t, c), outcomes in groups.items():
-        text = ", ".join(f"{o} {n}" for o, n in outcomes.most_common())
+        text = "; ".join(f"{o}: {n}" for o, n in outcomes.most_common())
         out.append(f"| {s} | {t} | {c} | {sum(outcomes.values())} | {text} |")
     return "\n".join(out)
 

@@ -169,6 +169,8 @@ def _json_example(capsys, command: str, data) -> None:
             assert_one_line_error(err, command)
             assert stdout == "", case.what
             outcome = "exit 2, one line" + (" naming the file" if str(path) in err else "")
+            if str(path) not in err and os.environ.get("CRASHLPM_HOSTILE_SHOW"):
+                print(f"\n{command} {klass}: {err.strip()[:300]}", file=sys.__stderr__)
     record("cli", command, klass, outcome)
 
 

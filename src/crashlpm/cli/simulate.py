@@ -77,11 +77,11 @@ def resolve(args: argparse.Namespace, *, modal: bool = False):
             raise
         raise InputError(f"{args.params}: {exc}") from None  # the file's model
     model.vector(params, source=args.params)
-    m1 = args.mass_kg if args.mass_kg is not None else _number(fit, "mass_kg", args.params)
+    m1 = args.mass_kg if args.mass_kg is not None else _number(fit, "mass_kg", args.params, mass=True)
     if m1 is None:
         raise InputError(f"give the mass with --mass-kg (the parameter file {args.params} "
                          "has no mass_kg)")
-    m2 = args.mass2_kg if args.mass2_kg is not None else _number(fit, "mass2_kg", args.params)
+    m2 = args.mass2_kg if args.mass2_kg is not None else _number(fit, "mass2_kg", args.params, mass=True)
     masses = {"mass_kg": m1}
     if m2 is not None and model.second_mass is not None:
         masses["mass2_kg"] = m2
@@ -134,9 +134,16 @@ def _metrics(body, t) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..errors import ParameterError
+
     model, params, masses = resolve(args)
-    res = model.simulate(params, dt=args.dt, duration=args.duration, scheme=args.scheme,
-                         extrapolation=args.extrapolation, **masses)
+    try:
+        res = model.simulate(params, dt=args.dt, duration=args.duration, scheme=args.scheme,
+                             extrapolation=args.extrapolation, **masses)
+    except ParameterError as exc:  # the step limit of the parameters: name their file
+        if str(args.params) in str(exc):
+            raise
+        raise ParameterError(f"{args.params}: {exc}") from None
     finite = not (res.nonfinite or res.diverged)
     metrics = [_metrics(b, res.t) if finite else {} for b in res.bodies]
     series = res.series()

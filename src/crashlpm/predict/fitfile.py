@@ -79,8 +79,12 @@ def load_parameters(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
     return obj, {}
 
 
-def positive_number(fit: Mapping[str, Any], key: str, path: str | None) -> float | None:
+def positive_number(fit: Mapping[str, Any], key: str, path: str | None, *,
+                    mass: bool = False) -> float | None:
     """``fit[key]`` as a positive float, ``None`` when absent or null.
+
+    With ``mass``, the value must also be a mass the engine can simulate
+    (at least :data:`crashlpm.models.checks.MIN_MASS_KG`).
 
     Raises
     ------
@@ -92,6 +96,12 @@ def positive_number(fit: Mapping[str, Any], key: str, path: str | None) -> float
     v = fit[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v) or v <= 0:
         raise FormatError(f"\"{key}\" must be a positive number, got {_show(v)}", path=path)
+    if mass:
+        from ..models.checks import MIN_MASS_KG
+
+        if v < MIN_MASS_KG:
+            raise FormatError(f"\"{key}\" = {v!r} kg is too small to simulate (at least "
+                              f"{MIN_MASS_KG:g} kg)", path=path)
     return float(v)
 
 
@@ -233,9 +243,9 @@ def load_fit(fit, *, source: str | None = None) -> FitInput:
         if obj.get(key) is None:
             raise FormatError(f"missing \"{key}\" (a fit file has model, parameters, mass_kg "
                               "and speed_kmh)", path=where)
-    m1 = positive_number(obj, "mass_kg", where)
+    m1 = positive_number(obj, "mass_kg", where, mass=True)
     v1 = positive_number(obj, "speed_kmh", where)
-    m2 = positive_number(obj, "mass2_kg", where)
+    m2 = positive_number(obj, "mass2_kg", where, mass=True)
     v2 = _finite_number(obj, "speed2_kmh", where)
     dt = positive_number(obj, "dt_s", where)
     cr = obj.get("calibrated_range")
@@ -243,10 +253,12 @@ def load_fit(fit, *, source: str | None = None) -> FitInput:
         raise FormatError("\"calibrated_range\" must be an object", path=where)
     crange = {"speed_kmh": _range(cr, "speed_kmh", v1, where),
               "mass_kg": _range(cr, "mass_kg", m1, where)}
-    scheme = obj.get("scheme") or "verlet"
-    extrap = obj.get("extrapolation") or "linear"
+    scheme = obj.get("scheme")
+    scheme = "verlet" if scheme is None else scheme
+    extrap = obj.get("extrapolation")
+    extrap = "linear" if extrap is None else extrap
     for key, val in (("scheme", scheme), ("extrapolation", extrap)):
-        if not isinstance(val, str):
+        if not isinstance(val, str) or not val:
             raise FormatError(f"\"{key}\" must be a string, got {val!r}", path=where)
     mm = obj.get("metrics_model") or {}
     if not isinstance(mm, Mapping):
