@@ -132,3 +132,10 @@ def test_catalog_of_a_missing_or_foreign_file_exits_2(tmp_path, capsys):
     assert main(["catalog", str(other)]) == 2
     assert "not a crashlpm catalog" in capsys.readouterr().err
     assert other.read_bytes() == before
+
+
+def test_every_stored_point_column_has_a_plot_label():
+    from crashlpm.batch.catalog import POINT_COLUMNS
+    from crashlpm.batch.study import METRIC_LABELS
+
+    assert set(METRIC_LABELS) == set(POINT_COLUMNS)

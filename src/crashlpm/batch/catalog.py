@@ -285,4 +285,16 @@ class Catalog:
         return [dict(r) for r in self.db.execute(sql + f" ORDER BY {order}", args)]
 
     def study_rows(self, study: str) -> list[dict[str, Any]]:
+        """The points of ``study``, in order."""
         return self.rows("study_points", name=study)
+
+    def studies(self) -> list[str]:
+        """Names of the studies with chunks in the catalog."""
+        return [r[0] for r in self.db.execute(
+            "SELECT DISTINCT study FROM predictions WHERE kind = 'study' ORDER BY study")]
+
+    def study_chunks(self, study: str) -> list[dict[str, Any]]:
+        """``name``, ``status`` and ``result_json`` of each chunk of ``study``."""
+        return [dict(r) for r in self.db.execute(
+            "SELECT name, status, result_json FROM predictions WHERE kind = 'study' AND "
+            "study = ? ORDER BY name", (study,))]

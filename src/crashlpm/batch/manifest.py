@@ -356,11 +356,11 @@ def _study(e: dict, label: str, base: Path, fit_cfg: dict, tasks: list, fail):
     if chunk < 1:
         fail(f"chunk must be at least 1, got {chunk}", "chunk")
     metric = e.get("metric", "max_crush_m")
-    from ..predict.result import METRIC_KEYS
+    from .catalog import POINT_COLUMNS
 
-    if metric not in (*METRIC_KEYS, "restitution", "model_crush_m"):
-        fail(f"metric {metric!r} is not a metric key (one of {', '.join(METRIC_KEYS)})",
-             "metric")
+    if metric not in POINT_COLUMNS:
+        fail(f"metric {metric!r} is not a metric of the study's points (one of "
+             f"{', '.join(POINT_COLUMNS)})", "metric")
     plot = Path(e.get("plot", f"{e['name']}-surface.png"))
     plot = plot if plot.is_absolute() else base / plot
     if plot.suffix.lower() not in (".png", ".svg", ".pdf"):

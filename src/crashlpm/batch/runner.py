@@ -15,18 +15,17 @@ predictions and study chunks with it.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
-import signal
-import threading
 import time
 import uuid
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
 from ..errors import CrashLPMError, InputError
+from ..io.atomic import sigterm_as_interrupt
 from .catalog import Catalog
 from .manifest import Manifest, Task, read_manifest
 from .tasks import DEPENDENT, run_fit
@@ -212,23 +211,6 @@ class _Dask:
                 self.cluster.close()
 
 
-@contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM (``kill``, a job scheduler) stops the batch like Ctrl-C."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def raise_interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGTERM, raise_interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
 # ---------------------------------------------------------------- the run
 def run_batch(manifest, *, catalog=None, workers: int | None = None,
               scheduler: str | None = None, force: bool = False,
@@ -292,7 +274,7 @@ def run_batch(manifest, *, catalog=None, workers: int | None = None,
                                workers=label, counts=counts, failures=[], elapsed_s=0.0, ran=0)
         t0 = state.started = time.perf_counter()
         if executor is not None:
-            with _sigterm_as_interrupt():
+            with sigterm_as_interrupt():
                 try:
                     _execute(executor, todo, cat, run_id, summary, state, progress)
                 except KeyboardInterrupt:
@@ -373,15 +355,14 @@ def write_surface(cat: Catalog, study: str, *, path, metric: str = "max_crush_m"
     from ..io.atomic import write_bytes_atomic
     from .study import plot_surface
 
-    chunks = [r for r in cat.rows("predictions") if r["kind"] == "study"
-              and r["study"] == study]
+    chunks = cat.study_chunks(study)
     missing = [r["name"] for r in chunks if r["status"] != "done"]
     if missing or not chunks:
         return None, (f"study {study!r}: surface not drawn, {len(missing)} of "
                       f"{len(chunks)} chunks not done")
     rows = cat.study_rows(study)
     out = Path(path)
-    first = cat.result("predictions", chunks[0]["name"]) or {}
+    first = json.loads(chunks[0]["result_json"] or "{}")
     cal = (first.get("calibrated_speed_kmh"), first.get("calibrated_mass_kg"))
     title = f"study {study}"
     if first.get("model"):

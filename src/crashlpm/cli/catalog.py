@@ -176,18 +176,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _surface(cat, args) -> int:
+    from ..batch.catalog import POINT_COLUMNS
     from ..batch.runner import write_surface
-    from ..batch.study import METRIC_LABELS
     from ..errors import InputError
 
     if args.out is None:
         raise InputError("--surface needs --out FILE (.png, .svg or .pdf)")
     if not str(args.out).lower().endswith((".png", ".svg", ".pdf")):
         raise InputError(f"--out {args.out}: expected a .png, .svg or .pdf file")
-    if args.metric is not None and args.metric not in METRIC_LABELS:
+    if args.metric is not None and args.metric not in POINT_COLUMNS:
         raise InputError(f"--metric {args.metric!r}: expected one of "
-                         f"{', '.join(METRIC_LABELS)}")
-    studies = {r["study"] for r in cat.rows("predictions") if r["kind"] == "study"}
+                         f"{', '.join(POINT_COLUMNS)}")
+    studies = cat.studies()
     if args.surface not in studies:
         raise InputError(f"{args.catalog}: no study {args.surface!r} (studies: "
                          f"{', '.join(sorted(studies)) or 'none'})")

@@ -70,13 +70,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help(sys.stderr)
         return 2
-    from ..io.atomic import OutputJournal, output_journal
+    from ..io.atomic import OutputJournal, output_journal, sigterm_as_interrupt
 
     journal = OutputJournal()
-    restore = _sigterm_as_interrupt()
     try:
-        with output_journal(_planned_outputs(args),
-                            defer=args.command in ALL_OR_NOTHING) as journal:
+        with sigterm_as_interrupt(), output_journal(
+                _planned_outputs(args), defer=args.command in ALL_OR_NOTHING) as journal:
             return int(args._run(args))
     except CrashLPMError as exc:
         if os.environ.get("CRASHLPM_DEBUG"):
@@ -88,8 +87,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
-    finally:
-        restore()
 
 
 #: commands whose outputs are one unit: every file is renamed at the end, or none
@@ -100,25 +97,6 @@ OUTPUT_OPTIONS = ("out", "csv", "figures")
 
 def _planned_outputs(args) -> list[str]:
     return [v for k in OUTPUT_OPTIONS if isinstance(v := getattr(args, k, None), str) and v]
-
-
-def _sigterm_as_interrupt():
-    """Make SIGTERM (a job scheduler's ``kill``) raise KeyboardInterrupt like Ctrl-C, so
-    it loses nothing either; returns the function that restores the old handler."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return lambda: None
-
-    def interrupt(signum, frame):  # noqa: ARG001
-        raise KeyboardInterrupt(f"signal {signum}")
-
-    try:
-        old = signal.signal(signal.SIGTERM, interrupt)
-    except (ValueError, OSError):  # pragma: no cover
-        return lambda: None
-    return lambda: signal.signal(signal.SIGTERM, old)
 
 
 def entry() -> None:

@@ -33,9 +33,33 @@ from pathlib import Path
 from typing import Any, Iterable, Iterator
 
 __all__ = ["write_bytes_atomic", "write_text_atomic", "write_json_atomic", "dumps_json",
+           "sigterm_as_interrupt",
            "OutputJournal", "output_journal", "current_journal"]
 
 _HELD = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """Make SIGTERM (``kill``, a job scheduler's time limit) raise
+    ``KeyboardInterrupt`` in the block, like Ctrl-C, so that it loses no work
+    either (main thread only; elsewhere the block runs as it is)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):  # noqa: ARG001
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        old = signal.signal(signal.SIGTERM, interrupt)
+    except (ValueError, OSError):  # pragma: no cover - not the main interpreter
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 @contextmanager
