@@ -35,13 +35,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ..io import write_text_atomic
-    from ..predict.fitfile import load_fit
+    from ..predict.fitfile import read_fit
     from ..report.fit_report import DEFAULT_SWEEP_KMH, build_fit_report
 
     check_output(args.out, option="--out")
     if args.figures:
         check_output(args.figures, option="--figures", folder=True)
-    fit = load_fit(args.fit).raw  # checked: the errors name the fit file
+    fit = read_fit(args.fit)  # build_fit_report checks it, naming the file
     rep = build_fit_report(fit, speeds_kmh=args.speeds_kmh or DEFAULT_SWEEP_KMH,
                            extrapolation=args.extrapolation, source=str(args.fit))
     try:
