@@ -43,7 +43,7 @@ from ..errors import InputError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .occupant import chain_rates, chain_responses, run_chain
+from .occupant import chain_energy_ratio, chain_rates, chain_responses, run_chain
 from .params import ParameterSpec
 
 __all__ = ["DoubleSMDModel", "StateSpace"]
@@ -220,11 +220,7 @@ class DoubleSMDModel(Model):
                            bilateral1=self.contact == "bilateral", link_lo=-np.inf, shift=0.0)
 
     def _energy_ratio(self, prep, last):
-        m = prep.masses
-        v0 = prep.speeds[:, 0]
-        with np.errstate(invalid="ignore", over="ignore"):
-            return (m[:, 0] * last[1] ** 2 + m[:, 1] * last[5] ** 2) / (
-                (m[:, 0] + m[:, 1]) * v0 ** 2)
+        return chain_energy_ratio(prep, last)
 
     def _responses(self, prep, out, t):
         x, v, a, f = chain_responses(out)

@@ -128,6 +128,16 @@ def chain_responses(out):
     return arrs
 
 
+def chain_energy_ratio(prep, last) -> np.ndarray:
+    """Final over initial kinetic energy of each set of the chain kernel (both
+    masses start at the first one's speed; rows 1 and 5 are their velocities)."""
+    m = prep.masses
+    v0 = prep.speeds[:, 0]
+    with np.errstate(invalid="ignore", over="ignore"):
+        return (m[:, 0] * last[1] ** 2 + m[:, 1] * last[5] ** 2) / (
+            (m[:, 0] + m[:, 1]) * v0 ** 2)
+
+
 @dataclass(frozen=True)
 class OccupantModel(Model):
     """Vehicle plus occupant; see the module docstring."""
@@ -210,11 +220,7 @@ class OccupantModel(Model):
                            if self.slack_rule == "offset" else self.slack_m, shift=shift)
 
     def _energy_ratio(self, prep, last):
-        m = prep.masses
-        v0 = prep.speeds[:, 0]
-        with np.errstate(invalid="ignore", over="ignore"):
-            return (m[:, 0] * last[1] ** 2 + m[:, 1] * last[5] ** 2) / (
-                (m[:, 0] + m[:, 1]) * v0 ** 2)
+        return chain_energy_ratio(prep, last)
 
     def _responses(self, prep, out, t):
         x, v, a, f = chain_responses(out)
