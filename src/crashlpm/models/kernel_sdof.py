@@ -43,6 +43,25 @@ EULER, VERLET, RK4 = 0, 1, 2
 T_XMAX, T_KCMIN, T_FMAX, T_PHK, T_PHC = 0, 1, 2, 3, 4
 
 
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _split_step(d, kb, kt, ub, ut, dkb, dkt, lo, hi):
+    """One safeguarded Newton step of a series split (spring or damper).
+
+    Balances ``max(kb, 0) ub = max(kt, 0) ut`` in the split ``d`` between
+    the two elements in series, keeping the bracket ``[lo, hi]``; returns
+    ``(lo, hi, d, element force)``. ``dkb``, ``dkt`` are the slopes of the
+    coefficients with the split.
+    """
+    fb = max(kb, 0.0) * ub
+    ft = max(kt, 0.0) * ut
+    gp = ((kb + dkb * ub) if kb > 0.0 else 0.0) + ((kt + dkt * ut) if kt > 0.0 else 0.0)
+    g = fb - ft
+    lo = d if g <= 0.0 else lo
+    hi = d if g > 0.0 else hi
+    dn = d - g / gp if gp > 0.0 else 0.5 * (lo + hi)
+    return lo, hi, (dn if (dn >= lo and dn <= hi) else 0.5 * (lo + hi)), 0.5 * (fb + ft)
+
+
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def sdof_kernel(lin, hk, hb, hc, hw, lin2, hk2, hb2, hc2, hw2, body, maps, ref, wts,
                 scheme, series, plastic, fast, nterm, gate, floor, dt, n, store, out,
@@ -275,41 +294,11 @@ def sdof_kernel(lin, hk, hb, hc, hw, lin2, hk2, hb2, hc2, hw2, body, maps, ref, 
                                         DCE[j] += hcq[j]
                     if series:
                         for j in range(ns):
-                            d = DB[j]
-                            kb = K0[j]
-                            kt = K1[j]
-                            ub = U0[j]
-                            ut = U1[j]
-                            fb = max(kb, 0.0) * ub
-                            ft = max(kt, 0.0) * ut
-                            gp = ((kb + DK0[j] * ub) if kb > 0.0 else 0.0) + (
-                                (kt + DK1[j] * ut) if kt > 0.0 else 0.0)
-                            g = fb - ft
-                            lo = d if g <= 0.0 else BL[j]
-                            hi = d if g > 0.0 else BH[j]
-                            dn = d - g / gp if gp > 0.0 else 0.5 * (lo + hi)
-                            BL[j] = lo
-                            BH[j] = hi
-                            DB[j] = dn if (dn >= lo and dn <= hi) else 0.5 * (lo + hi)
-                            KQ[j] = 0.5 * (fb + ft)
+                            BL[j], BH[j], DB[j], KQ[j] = _split_step(
+                                DB[j], K0[j], K1[j], U0[j], U1[j], DK0[j], DK1[j], BL[j], BH[j])
                         for j in range(ns):
-                            r = RB[j]
-                            cb = C0[j]
-                            ct = C1[j]
-                            wb = W0[j]
-                            wt = W1[j]
-                            fb = max(cb, 0.0) * wb
-                            ft = max(ct, 0.0) * wt
-                            gp = ((cb + DC0[j] * wb) if cb > 0.0 else 0.0) + (
-                                (ct + DC1[j] * wt) if ct > 0.0 else 0.0)
-                            g = fb - ft
-                            lo = r if g <= 0.0 else RL[j]
-                            hi = r if g > 0.0 else RH[j]
-                            rn = r - g / gp if gp > 0.0 else 0.5 * (lo + hi)
-                            RL[j] = lo
-                            RH[j] = hi
-                            RB[j] = rn if (rn >= lo and rn <= hi) else 0.5 * (lo + hi)
-                            CQ[j] = 0.5 * (fb + ft)
+                            RL[j], RH[j], RB[j], CQ[j] = _split_step(
+                                RB[j], C0[j], C1[j], W0[j], W1[j], DC0[j], DC1[j], RL[j], RH[j])
                 if series and upd:
                     for j in range(ns):
                         xx = XS[j]
