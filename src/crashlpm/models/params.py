@@ -161,31 +161,33 @@ def piecewise_specs(
         c_typical = np.geomspace(5.0e4, 2.0e3, nk)
     if len(k_typical) != nk or len(c_typical) != nk:
         raise ParameterError(f"need {nk} typical stiffness and damping values")
-    specs: list[ParameterSpec] = []
+    return (_line_specs(prefix, "k", "x", "N/m", "m", k_upper, x_upper, k_typical, x_end, 0.005,
+                        what=what, force="stiffness", at="crush", breakpoint="breakpoint_crush",
+                        end="Cm", end_of="max_crush")
+            + _line_specs(prefix, "c", "v", "N*s/m", "m/s", c_upper, v_upper, c_typical, v_end,
+                          0.01, what=what, force="damping", at="speed",
+                          breakpoint="breakpoint_speed", end="v0", end_of="impact_speed"))
+
+
+def _line_specs(prefix, y, u, y_unit, u_unit, y_upper, u_upper, y_typical, u_end, u_lower, *,
+                what, force, at, breakpoint, end, end_of) -> tuple[ParameterSpec, ...]:
+    """The ordinates ``y1..y(n+2)`` and breakpoints ``u1..u(n+1)`` of one line."""
+    nk = len(y_typical)
+    n = nk - 2
+    specs = []
     for i in range(nk):
-        at = "0" if i == 0 else f"{prefix}x{i}"
+        where = "0" if i == 0 else f"{prefix}{u}{i}"
         specs.append(ParameterSpec(
-            f"{prefix}k{i + 1}", "N/m", 0.0, k_upper, float(k_typical[i]),
-            f"{what} stiffness at crush {at}", "stiffness"))
+            f"{prefix}{y}{i + 1}", y_unit, 0.0, y_upper, float(y_typical[i]),
+            f"{what} {force} at {at} {where}", force))
     for i in range(n + 1):
-        end = i == n
+        last = i == n
         specs.append(ParameterSpec(
-            f"{prefix}x{i + 1}", "m", 0.005, x_upper, x_end * (i + 1) / (n + 1),
-            f"{what} crush " + ("at the end of the stiffness line (Cm at calibration)"
-                                if end else f"breakpoint {i + 1}"),
-            "breakpoint_crush", end_of="max_crush" if end else None, positive=True))
-    for i in range(nk):
-        at = "0" if i == 0 else f"{prefix}v{i}"
-        specs.append(ParameterSpec(
-            f"{prefix}c{i + 1}", "N*s/m", 0.0, c_upper, float(c_typical[i]),
-            f"{what} damping at speed {at}", "damping"))
-    for i in range(n + 1):
-        end = i == n
-        specs.append(ParameterSpec(
-            f"{prefix}v{i + 1}", "m/s", 0.01, v_upper, v_end * (i + 1) / (n + 1),
-            f"{what} speed " + ("at the end of the damping line (v0 at calibration)"
-                                if end else f"breakpoint {i + 1}"),
-            "breakpoint_speed", end_of="impact_speed" if end else None, positive=True))
+            f"{prefix}{u}{i + 1}", u_unit, u_lower, u_upper, u_end * (i + 1) / (n + 1),
+            f"{what} {at} " + (f"at the end of the {force} line ({end} at calibration)"
+                               if last else f"breakpoint {i + 1}"),
+            breakpoint, end_of=end_of if last else None, positive=True))
+    return tuple(specs)
     return tuple(specs)
 
 
