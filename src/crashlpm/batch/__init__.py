@@ -10,7 +10,7 @@ exports what the catalog holds and draws a study's response surface
 
 from __future__ import annotations
 
-from typing import Any
+from .._lazy import lazy_names
 
 __all__ = ["run_batch", "BatchSummary", "BatchInterrupted", "Catalog", "read_manifest",
            "parse_manifest", "Manifest", "Task", "study_points", "plot_surface"]
@@ -23,9 +23,4 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())

@@ -10,7 +10,7 @@ models and the optimizer libraries.
 
 from __future__ import annotations
 
-from typing import Any
+from .._lazy import lazy_names
 
 from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW
 
@@ -54,13 +54,4 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())

@@ -26,8 +26,7 @@ The package imports the models (numba) only when :func:`predict` or
 
 from __future__ import annotations
 
-from typing import Any
-
+from .._lazy import lazy_names
 from .fitfile import FitInput, load_fit, load_parameters, positive_number, read_fit
 
 __all__ = [
@@ -62,14 +61,4 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
-
-        mod = importlib.import_module(f"{__name__}.{_LAZY[name]}")
-        return getattr(mod, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
