@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from crashlpm.cli.main import main
+from cli_helpers import run_cli, write_input
 
 METRIC_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
                "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
@@ -23,21 +23,9 @@ FEM = {"model": "kelvin-piecewise", "model_options": {"contact": "bilateral"},
        "mass_kg": 1739.0, "speed_kmh": 56.0, "scheme": "euler-seed"}
 
 
-def _write(tmp_path, name, obj):
-    p = tmp_path / name
-    p.write_text(obj if isinstance(obj, str) else json.dumps(obj), encoding="utf-8")
-    return str(p)
-
-
-def _run(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_json_has_the_contract_keys_and_closed_form_numbers(tmp_path, capsys):
-    fit = _write(tmp_path, "fit.json", LINEAR)
-    code, out, err = _run(capsys, ["predict", fit, "--speeds-kmh", "40,56,72",
+    fit = write_input(tmp_path, "fit.json", LINEAR)
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "40,56,72",
                                    "--mass-kg", "1200,1500", "--json"])
     assert code == 0, err
     doc = json.loads(out)
@@ -58,9 +46,9 @@ def test_json_has_the_contract_keys_and_closed_form_numbers(tmp_path, capsys):
 
 
 def test_csv_holds_the_rows_of_the_json(tmp_path, capsys):
-    fit = _write(tmp_path, "fit.json", FEM)
+    fit = write_input(tmp_path, "fit.json", FEM)
     out_csv = tmp_path / "sub" / "sweep.csv"
-    code, out, err = _run(capsys, ["predict", fit, "--speeds-kmh", "40,48,56,64,72",
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "40,48,56,64,72",
                                    "--extrapolation", "linear", "--csv", str(out_csv),
                                    "--json"])
     assert code == 0, err
@@ -82,8 +70,8 @@ def test_csv_holds_the_rows_of_the_json(tmp_path, capsys):
 
 
 def test_terminal_table_in_the_manner_of_table_2(tmp_path, capsys):
-    fit = _write(tmp_path, "fit.json", FEM)
-    code, out, err = _run(capsys, ["predict", fit, "--speeds-kmh", "56,72",
+    fit = write_input(tmp_path, "fit.json", FEM)
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "56,72",
                                    "--extrapolation", "linear"])
     assert code == 0, err
     lines = out.splitlines()
@@ -99,19 +87,19 @@ def test_terminal_table_in_the_manner_of_table_2(tmp_path, capsys):
 
 
 def test_default_speeds_are_the_seeds_sweep(tmp_path, capsys):
-    fit = _write(tmp_path, "fit.json", LINEAR)
-    code, out, err = _run(capsys, ["predict", fit, "--json"])
+    fit = write_input(tmp_path, "fit.json", LINEAR)
+    code, out, err = run_cli(capsys, ["predict", fit, "--json"])
     assert code == 0, err
     assert [r["speed_kmh"] for r in json.loads(out)["rows"]] == [40.0, 48.0, 56.0, 64.0, 72.0]
 
 
 def test_a_fit_written_by_crashlpm_fit(tmp_path, capsys):
     fit = str(tmp_path / "demo.json")
-    code, out, err = _run(capsys, ["fit", "embedded:demo", "--channel", "1", "--out", fit,
+    code, out, err = run_cli(capsys, ["fit", "embedded:demo", "--channel", "1", "--out", fit,
                                    "--quiet"])
     assert code == 0, err
     data = json.loads(open(fit, encoding="utf-8").read())
-    code, out, err = _run(capsys, ["predict", fit, "--speeds-kmh", "56", "--json"])
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "56", "--json"])
     assert code == 0, err
     row = json.loads(out)["rows"][0]
     assert row["max_crush_m"] == pytest.approx(data["metrics_model"]["max_crush_m"], abs=1e-9)
@@ -121,8 +109,8 @@ def test_a_fit_written_by_crashlpm_fit(tmp_path, capsys):
 def test_every_run_diverged_exits_1_with_null_metrics(tmp_path, capsys):
     soft = {"model": "kelvin-linear", "parameters": {"k": 10.0, "c": 0.0}, "mass_kg": 1500.0,
             "speed_kmh": 56.0}
-    fit = _write(tmp_path, "soft.json", soft)
-    code, out, err = _run(capsys, ["predict", fit, "--speeds-kmh", "56,72", "--json"])
+    fit = write_input(tmp_path, "soft.json", soft)
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "56,72", "--json"])
     assert code == 1
     doc = json.loads(out)
     assert all(r["flags"]["diverged"] and r["max_crush_m"] is None for r in doc["rows"])
@@ -140,9 +128,9 @@ def test_every_run_diverged_exits_1_with_null_metrics(tmp_path, capsys):
     (["--mass2-kg", "80"], "has one mass"),
 ])
 def test_bad_options_exit_2_with_one_line_and_no_output(tmp_path, capsys, argv, where):
-    fit = _write(tmp_path, "fit.json", LINEAR)
+    fit = write_input(tmp_path, "fit.json", LINEAR)
     out_csv = tmp_path / "out.csv"
-    code, out, err = _run(capsys, ["predict", fit, *argv, "--csv", str(out_csv)])
+    code, out, err = run_cli(capsys, ["predict", fit, *argv, "--csv", str(out_csv)])
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and where in err
     assert out == "" and not out_csv.exists()
@@ -160,10 +148,10 @@ def test_bad_options_exit_2_with_one_line_and_no_output(tmp_path, capsys, argv, 
     ({"k": 1.0, "c": 0.0}, "not a fit file"),
 ])
 def test_bad_fit_files_exit_2_naming_the_file(tmp_path, capsys, content, what):
-    path = str(tmp_path / "fit.json") if content is None else _write(tmp_path, "fit.json",
+    path = str(tmp_path / "fit.json") if content is None else write_input(tmp_path, "fit.json",
                                                                       content)
     out_csv = tmp_path / "out.csv"
-    code, out, err = _run(capsys, ["predict", path, "--csv", str(out_csv)])
+    code, out, err = run_cli(capsys, ["predict", path, "--csv", str(out_csv)])
     assert code == 2
     line = err.strip()
     assert len(line.splitlines()) == 1 and "fit.json" in line and what in line

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from crashlpm.cli.main import main
+from cli_helpers import run_cli, write_input
 
 PIECEWISE = {"k1": 2.0e5, "k2": 6.0e5, "k3": 9.0e5, "k4": 2.0e6, "x1": 0.15, "x2": 0.4,
              "x3": 0.75, "c1": 6.0e4, "c2": 4.0e4, "c3": 1.5e4, "c4": 5.0e3, "v1": 4.0,
@@ -17,21 +17,9 @@ METRIC_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "de
                "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
 
 
-def _write(tmp_path, name, obj):
-    p = tmp_path / name
-    p.write_text(json.dumps(obj) if not isinstance(obj, str) else obj, encoding="utf-8")
-    return str(p)
-
-
-def _run(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_simulate_json_has_the_contract_keys(tmp_path, capsys):
-    params = _write(tmp_path, "p.json", PIECEWISE)
-    code, out, err = _run(capsys, ["simulate", "--model", "kelvin-piecewise", "--params", params,
+    params = write_input(tmp_path, "p.json", PIECEWISE)
+    code, out, err = run_cli(capsys, ["simulate", "--model", "kelvin-piecewise", "--params", params,
                                    "--mass-kg", "1739", "--speed-kmh", "56", "--json"])
     assert code == 0, err
     doc = json.loads(out)
@@ -51,8 +39,8 @@ def test_simulate_json_has_the_contract_keys(tmp_path, capsys):
 def test_simulate_reads_a_fit_file_and_defaults_from_it(tmp_path, capsys):
     fit = {"model": "kelvin-piecewise", "parameters": PIECEWISE, "mass_kg": 1739.0,
            "speed_kmh": 56.0, "model_options": {"contact": "bilateral"}}
-    path = _write(tmp_path, "fit.json", fit)
-    code, out, err = _run(capsys, ["simulate", "--params", path, "--json", "--scheme", "rk4",
+    path = write_input(tmp_path, "fit.json", fit)
+    code, out, err = run_cli(capsys, ["simulate", "--params", path, "--json", "--scheme", "rk4",
                                    "--dt", "2e-4", "--duration", "0.1"])
     assert code == 0, err
     doc = json.loads(out)
@@ -60,13 +48,13 @@ def test_simulate_reads_a_fit_file_and_defaults_from_it(tmp_path, capsys):
     assert doc["options"]["contact"] == "bilateral" and doc["scheme"] == "rk4"
     assert len(doc["series"]["t_s"]) == 501
     # --speed-kmh overrides the file
-    code, out, _ = _run(capsys, ["simulate", "--params", path, "--speed-kmh", "40", "--json"])
+    code, out, _ = run_cli(capsys, ["simulate", "--params", path, "--speed-kmh", "40", "--json"])
     assert code == 0 and json.loads(out)["series"]["v_mps"][0] == pytest.approx(40 / 3.6)
 
 
 def test_simulate_two_masses_lists_each(tmp_path, capsys):
-    params = _write(tmp_path, "tv.json", {"bk": 8e5, "bc": 2e4, "tk": 4e5, "tc": 1e4})
-    code, out, err = _run(capsys, ["simulate", "--model", "two-vehicle", "--params", params,
+    params = write_input(tmp_path, "tv.json", {"bk": 8e5, "bc": 2e4, "tk": 4e5, "tc": 1e4})
+    code, out, err = run_cli(capsys, ["simulate", "--model", "two-vehicle", "--params", params,
                                    "--mass-kg", "2059.5", "--speed-kmh", "56.5",
                                    "--mass2-kg", "1378", "--speed2-kmh", "55.9", "--json"])
     assert code == 0, err
@@ -82,8 +70,8 @@ def test_simulate_two_masses_lists_each(tmp_path, capsys):
 
 
 def test_simulate_text_output(tmp_path, capsys):
-    params = _write(tmp_path, "p.json", PIECEWISE)
-    code, out, _ = _run(capsys, ["simulate", "--model", "kelvin-piecewise", "--params",
+    params = write_input(tmp_path, "p.json", PIECEWISE)
+    code, out, _ = run_cli(capsys, ["simulate", "--model", "kelvin-piecewise", "--params",
                                  params, "--mass-kg", "1739", "--speed-kmh", "72"])
     assert code == 0
     assert "max_crush_m" in out and "kelvin-piecewise" in out
@@ -104,8 +92,8 @@ def test_simulate_text_output(tmp_path, capsys):
 ])
 def test_simulate_bad_input_exits_2_with_one_line(tmp_path, capsys, argv_tail, content,
                                                   message):
-    params = _write(tmp_path, "bad.json", content)
-    code, out, err = _run(capsys, ["simulate", "--params", params, "--mass-kg", "1500",
+    params = write_input(tmp_path, "bad.json", content)
+    code, out, err = run_cli(capsys, ["simulate", "--params", params, "--mass-kg", "1500",
                                    "--speed-kmh", "50"] + argv_tail)
     assert code == 2
     assert out == ""
@@ -115,22 +103,22 @@ def test_simulate_bad_input_exits_2_with_one_line(tmp_path, capsys, argv_tail, c
 
 
 def test_simulate_bad_mass_and_missing_file(tmp_path, capsys):
-    params = _write(tmp_path, "p.json", PIECEWISE)
-    code, _, err = _run(capsys, ["simulate", "--model", "kelvin-piecewise", "--params", params,
+    params = write_input(tmp_path, "p.json", PIECEWISE)
+    code, _, err = run_cli(capsys, ["simulate", "--model", "kelvin-piecewise", "--params", params,
                                  "--mass-kg", "0", "--speed-kmh", "56"])
     assert code == 2 and "positive" in err
-    code, _, err = _run(capsys, ["simulate", "--model", "kelvin-piecewise", "--params",
+    code, _, err = run_cli(capsys, ["simulate", "--model", "kelvin-piecewise", "--params",
                                  str(tmp_path / "nope.json"), "--mass-kg", "1", "--speed-kmh",
                                  "56"])
     assert code == 2 and "nope.json" in err
-    code, _, err = _run(capsys, ["simulate", "--params", params, "--mass-kg", "1",
+    code, _, err = run_cli(capsys, ["simulate", "--params", params, "--mass-kg", "1",
                                  "--speed-kmh", "56"])
     assert code == 2 and "--model" in err
 
 
 def test_modal_json_reproduces_seed_004(tmp_path, capsys):
-    params = _write(tmp_path, "smd.json", SEED004)
-    code, out, err = _run(capsys, ["modal", "--model", "double-smd", "--params", params,
+    params = write_input(tmp_path, "smd.json", SEED004)
+    code, out, err = run_cli(capsys, ["modal", "--model", "double-smd", "--params", params,
                                    "--mass-kg", str(0.75 * 873), "--mass2-kg",
                                    str(0.25 * 873), "--json"])
     assert code == 0, err
@@ -142,24 +130,24 @@ def test_modal_json_reproduces_seed_004(tmp_path, capsys):
     np.testing.assert_allclose(doc["den"], [1, 96.16, 1818, 1.168e4, 2.395e4], rtol=5e-4)
     assert doc["A"][2][0] == pytest.approx(-184.0428, abs=1e-4)
     assert all(len(e) == 2 and e[1] == 0 for e in doc["eigenvalues"])
-    code, out, _ = _run(capsys, ["modal", "--model", "double-smd", "--params", params,
+    code, out, _ = run_cli(capsys, ["modal", "--model", "double-smd", "--params", params,
                                  "--mass-kg", "654.75", "--mass2-kg", "218.25"])
     assert code == 0 and "73.53" in out and "H(s)" in out
 
 
 def test_modal_rejects_other_models_and_missing_mass(tmp_path, capsys):
-    params = _write(tmp_path, "p.json", PIECEWISE)
-    code, _, err = _run(capsys, ["modal", "--model", "kelvin-piecewise", "--params", params,
+    params = write_input(tmp_path, "p.json", PIECEWISE)
+    code, _, err = run_cli(capsys, ["modal", "--model", "kelvin-piecewise", "--params", params,
                                  "--mass-kg", "1500"])
     assert code == 2 and "double-smd" in err
-    smd = _write(tmp_path, "smd.json", SEED004)
-    code, _, err = _run(capsys, ["modal", "--model", "double-smd", "--params", smd,
+    smd = write_input(tmp_path, "smd.json", SEED004)
+    code, _, err = run_cli(capsys, ["modal", "--model", "double-smd", "--params", smd,
                                  "--mass-kg", "600"])
     assert code == 2 and "--mass2-kg" in err
 
 
 def test_bench_json_reports_both_rates(capsys):
-    code, out, err = _run(capsys, ["bench", "--json", "--population", "16", "--min-time",
+    code, out, err = run_cli(capsys, ["bench", "--json", "--population", "16", "--min-time",
                                    "0.05"])
     assert code == 0, err
     doc = json.loads(out)
