@@ -43,7 +43,7 @@ from ..errors import InputError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .occupant import chain_energy_ratio, chain_rates, chain_responses, run_chain
+from .occupant import chain_energy_ratio, chain_prepared, chain_rates, chain_responses, run_chain
 from .params import ParameterSpec
 
 __all__ = ["DoubleSMDModel", "StateSpace"]
@@ -202,11 +202,7 @@ class DoubleSMDModel(Model):
         ns = P.shape[0]
         e1 = self.link.coefficients(P[:, [0, 1]])
         e2 = self.link.coefficients(P[:, [2, 3]])
-        body = np.zeros((3, ns))
-        body[0], body[1], body[2] = 1.0 / m1, 1.0 / m2, v1
-        return Prepared(n_sets=ns, masses=np.stack([m1, m2], axis=1),
-                        speeds=np.stack([v1, v1], axis=1),
-                        args={"e1": e1, "e2": e2, "body": body})
+        return chain_prepared(ns, e1, e2, m1, m2, v1)
 
     def _kernel(self, prep, ref, wts, code, dt, n, store, nterm):
         gate, floor = contact_limits(self.contact)

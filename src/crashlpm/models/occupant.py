@@ -128,6 +128,17 @@ def chain_responses(out):
     return arrs
 
 
+def chain_prepared(ns: int, e1, e2, m1, m2, v1) -> Prepared:
+    """The chain kernel's inputs for ``ns`` sets: both elements' coefficients, and
+    per set the inverse masses and the common initial speed (both bodies start
+    at ``v1``)."""
+    body = np.zeros((3, ns))
+    body[0], body[1], body[2] = 1.0 / m1, 1.0 / m2, v1
+    return Prepared(n_sets=ns, masses=np.stack([m1, m2], axis=1),
+                    speeds=np.stack([v1, v1], axis=1),
+                    args={"e1": e1, "e2": e2, "body": body})
+
+
 def chain_energy_ratio(prep, last) -> np.ndarray:
     """Final over initial kinetic energy of each set of the chain kernel (both
     masses start at the first one's speed; rows 1 and 5 are their velocities)."""
@@ -197,11 +208,7 @@ class OccupantModel(Model):
         k = len(self.structure.specs)
         e1 = self.structure.coefficients(P[:, :k], extrapolation=extrapolation)
         e2 = self.restraint.coefficients(P[:, k:], extrapolation=extrapolation)
-        body = np.zeros((3, ns))
-        body[0], body[1], body[2] = 1.0 / m1, 1.0 / m2, v1
-        return Prepared(n_sets=ns, masses=np.stack([m1, m2], axis=1),
-                        speeds=np.stack([v1, v1], axis=1),
-                        args={"e1": e1, "e2": e2, "body": body})
+        return chain_prepared(ns, e1, e2, m1, m2, v1)
 
     def _kernel(self, prep, ref, wts, code, dt, n, store, nterm):
         gate, floor = contact_limits(self.contact)
