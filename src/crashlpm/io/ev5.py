@@ -32,12 +32,11 @@ from __future__ import annotations
 
 import os
 from dataclasses import replace
-from pathlib import Path
 
 from ..errors import FormatError
 from .ev5_header import Ev5Header, ev5_unit, parse_ev5
 from .test import Channel, ChannelInfo, CrashTest
-from .text import parse_table, path_kind, read_text, to_si
+from .text import locate_file, parse_table, read_text, to_si
 
 __all__ = ["Ev5Header", "parse_ev5", "parse_ev5_channel", "read_ev5", "ev5_unit"]
 
@@ -54,27 +53,6 @@ def parse_ev5_channel(text: str, *, path: str | os.PathLike[str] | None = None,
     """
     table = parse_table(text, path=path, ncols=2, increasing=0, min_rows=2, what="sample")
     return table[:, 0], to_si(table, 1, factor, text=text, path=path)
-
-
-def _locate(path: str | os.PathLike[str]) -> Path:
-    p = Path(path)
-    kind = path_kind(p)
-    if kind is None:
-        raise FormatError("no such file or folder", path=p)
-    if kind != "folder":
-        if kind != "file" or p.suffix.lower() != ".ev5":
-            raise FormatError("expected an EV5 header file (*.EV5) or its folder", path=p)
-        return p
-    found = sorted(q for q in p.iterdir() if q.suffix.lower() == ".ev5" and q.is_file())
-    if not found:
-        raise FormatError("no *.EV5 header file in the folder", path=p)
-    if len(found) > 1:
-        same = [q for q in found if q.stem.lower() == p.name.lower()]
-        if len(same) != 1:
-            names = ", ".join(q.name for q in found)
-            raise FormatError(f"several EV5 header files ({names}); give one of them", path=p)
-        return same[0]
-    return found[0]
 
 
 def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
@@ -104,7 +82,8 @@ def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
     >>> test = read_ev5("../shared/data/nhtsa/v10146")   # doctest: +SKIP
     >>> test.channel(93).values[:3]                       # m/s^2  # doctest: +SKIP
     """
-    header_path = _locate(path)
+    header_path = locate_file(path, ".ev5", "*.EV5 header file",
+                              expected="EV5 header file (*.EV5)")
     folder = header_path.parent
     header = parse_ev5(read_text(header_path), path=header_path)
     files = {q.name.lower(): q for q in folder.iterdir()}

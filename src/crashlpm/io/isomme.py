@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError
-from .isomme_files import _find, _head, _locate
+from .isomme_files import _find, _head
 from .isomme_header import (
     _QUANTITY,
     ChannelCode,
@@ -48,6 +48,7 @@ from .test import Channel, ChannelInfo, CrashTest
 from .text import (
     decode_bytes,
     detect_encoding,
+    locate_file,
     parse_table,
     read_bytes,
     read_text,
@@ -273,7 +274,7 @@ def read_isomme(path: str | os.PathLike[str]) -> CrashTest:
         for a missing ``.mme`` or ``Channel/<test>.chn``, or a malformed
         header (``.mme``, ``.chn`` or a channel file's header).
     """
-    mme_path = _locate(path)
+    mme_path = locate_file(path, ".mme", "*.mme file", expected="ISO-MME .mme file")
     mme_bytes = read_bytes(mme_path)
     header = parse_mme(decode_bytes(mme_bytes, path=mme_path), path=mme_path)
     stem = mme_path.stem

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..errors import FormatError
 
-__all__ = ["detect_encoding", "decode_bytes", "path_kind", "read_bytes", "read_text",
-           "parse_table", "to_si"]
+__all__ = ["detect_encoding", "decode_bytes", "path_kind", "locate_file", "read_bytes",
+           "read_text", "parse_table", "to_si"]
 
 _BOMS = (
     (codecs.BOM_UTF32_LE, "utf-32"),
@@ -129,6 +129,34 @@ def path_kind(path: str | os.PathLike[str]) -> str | None:
     if stat.S_ISDIR(mode):
         return "folder"
     return "file" if stat.S_ISREG(mode) else "other"
+
+
+def locate_file(path: str | os.PathLike[str], suffix: str, what: str, *, expected: str) -> Path:
+    """The ``*suffix`` file a reader was given, or the one in the folder it was given.
+
+    ``what`` names such files in messages (``"*.EV5 header file"``), ``expected``
+    the file a user should give (``"EV5 header file (*.EV5)"``). A folder
+    with several such files is accepted when exactly one is named like the folder;
+    otherwise FormatError lists them.
+    """
+    p = Path(path)
+    kind = path_kind(p)
+    if kind is None:
+        raise FormatError("no such file or folder", path=p)
+    if kind != "folder":
+        if kind != "file" or p.suffix.lower() != suffix:
+            raise FormatError(f"expected an {expected} or its folder", path=p)
+        return p
+    found = sorted(q for q in p.iterdir() if q.suffix.lower() == suffix and q.is_file())
+    if not found:
+        raise FormatError(f"no {what} in the folder", path=p)
+    if len(found) > 1:
+        same = [q for q in found if q.stem.lower() == p.name.lower()]
+        if len(same) != 1:
+            names = ", ".join(q.name for q in found)
+            raise FormatError(f"several {what}s ({names}); give one of them", path=p)
+        return same[0]
+    return found[0]
 
 
 def read_bytes(path: str | os.PathLike[str]) -> bytes:
