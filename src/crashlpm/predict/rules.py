@@ -7,26 +7,5 @@ apply the same rule with the same default.
 
 from __future__ import annotations
 
-from ..calibrate.rules import (
-    DEFAULT_EXTRAPOLATION,
-    EXTRAPOLATIONS,
-    LineEnd,
-    check_rule,
-    engine_setup,
-    line_ends,
-    line_values,
-    piecewise_elements,
-    simulate_with_rule,
-)
-
-__all__ = [
-    "EXTRAPOLATIONS",
-    "DEFAULT_EXTRAPOLATION",
-    "LineEnd",
-    "check_rule",
-    "piecewise_elements",
-    "line_ends",
-    "engine_setup",
-    "line_values",
-    "simulate_with_rule",
-]
+from ..calibrate.rules import *  # noqa: F403  (the same names, for old imports)
+from ..calibrate.rules import __all__  # noqa: F401
