@@ -150,5 +150,5 @@ def test_prediction_to_dict_has_the_contract_keys(demo_fit):
     for row in d["rows"]:
         assert {"speed_kmh", "mass_kg", *METRICS, "asi_class", "flags"} <= set(row)
         assert set(row["flags"]) == {"diverged", "nonfinite", "unphysical", "outside_range",
-                                     "extrapolated"}
+                                     "extrapolated", "implausible"}
     json.dumps(d, allow_nan=True)   # plain types throughout

@@ -13,7 +13,12 @@ rows it concerns. What is checked:
   extrapolated, and the rule in force is named;
 * the engine's guards: stiffness or damping below zero and clamped
   (``unphysical``, with the line and where), divergence, NaN/inf;
-* a run that had not reached its maximum crush when it ended.
+* a run that had not reached its maximum crush when it ended;
+* physical plausibility of a run that did not diverge
+  (:func:`plausibility_warnings`): a rebound faster than the closing speed,
+  a restitution above 1, or an element compressed or extended far faster
+  than the closing speed (a passive structure cannot do any of these; a
+  run that does has gone numerically wrong without diverging).
 """
 
 from __future__ import annotations
@@ -26,7 +31,11 @@ import numpy as np
 from .rules import LineEnd, piecewise_elements
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
-           "crush_coordinate", "group_warnings"]
+           "crush_coordinate", "group_warnings", "plausibility_warnings",
+           "ELEMENT_SPEED_FACTOR"]
+
+#: an element's rate beyond this many times the closing speed is implausible
+ELEMENT_SPEED_FACTOR = 3.0
 
 
 class Finding(NamedTuple):
@@ -191,4 +200,60 @@ def clamp_warnings(engine, engine_params, engine_rule: str, motion, ends,
                     f"(unphysical, rule {rule}){where}",
                     f"guard: the {label} fell below zero and was clamped at zero "
                     f"(unphysical, rule {rule}){where}"))
+    return out
+
+
+def plausibility_warnings(metrics: dict, closing_speed_mps: float,
+                          element_rates_mps: dict | None = None) -> list[Finding]:
+    """Whether a run that did not diverge is physically plausible.
+
+    A passive structure gives back at most the energy it took: the
+    rebound is never faster than the closing speed and the coefficient
+    of restitution never above 1; and no element deforms much faster than
+    the bodies approach each other. A run that breaks one of these has
+    gone numerically wrong (a stiff element, a step too coarse) without
+    tripping the divergence guard.
+
+    Parameters
+    ----------
+    metrics : dict
+        The row's metrics (``rebound_velocity_mps``, ``restitution``).
+    closing_speed_mps : float
+        Speed at which the bodies meet, m/s (the impact speed against a
+        barrier; the sum of both speeds toward each other for two vehicles).
+    element_rates_mps : dict, optional
+        ``{element prefix: largest |rate|, m/s}`` during the run.
+
+    Returns
+    -------
+    list of Finding
+        Kind ``plausibility:...``; empty when the run is plausible.
+    """
+    out: list[Finding] = []
+    vc = abs(float(closing_speed_mps))
+    if not (vc > 0 and math.isfinite(vc)):
+        return out
+    rebound = metrics.get("rebound_velocity_mps")
+    if rebound is not None and math.isfinite(rebound) and abs(rebound) > vc * (1 + 1e-6):
+        out.append(Finding(
+            "plausibility:rebound",
+            f"implausible: rebound {_fmt(abs(rebound))} m/s is faster than the closing speed "
+            f"{_fmt(vc)} m/s",
+            "implausible: rebound faster than the closing speed (up to {top} m/s)",
+            abs(float(rebound))))
+    e = metrics.get("restitution")
+    if e is not None and math.isfinite(e) and e > 1.0 + 1e-6:
+        out.append(Finding("plausibility:restitution",
+                           f"implausible: coefficient of restitution {_fmt(e)} > 1",
+                           "implausible: coefficient of restitution above 1 (up to {top})",
+                           float(e)))
+    for prefix, rate in (element_rates_mps or {}).items():
+        if math.isfinite(rate) and rate > ELEMENT_SPEED_FACTOR * vc:
+            name = f"element {prefix!r}" if prefix else "the element"
+            out.append(Finding(
+                f"plausibility:rate:{prefix}",
+                f"implausible: {name} deforms at {_fmt(rate)} m/s, more than "
+                f"{ELEMENT_SPEED_FACTOR:g} x the closing speed {_fmt(vc)} m/s",
+                f"implausible: {name} deforms at up to {{top}} m/s, more than "
+                f"{ELEMENT_SPEED_FACTOR:g} x the closing speed", float(rate)))
     return out

@@ -39,8 +39,11 @@ class PredictionRow:
         Its time after contact, s (NaN when the run diverged).
     flags : dict
         ``diverged``, ``nonfinite``, ``unphysical`` (the engine's guards),
-        ``outside_range`` (speed or mass other than calibrated) and
-        ``extrapolated`` (a piecewise line ran beyond its end).
+        ``outside_range`` (speed or mass other than calibrated),
+        ``extrapolated`` (a piecewise line ran beyond its end) and
+        ``implausible`` (a run that did not diverge but gave back more than a
+        passive structure can: see
+        :func:`crashlpm.predict.guards.plausibility_warnings`).
     extrapolated : tuple of str
         End parameters beyond which the run went (``x3``, ``v3``, ...).
     warnings : tuple of str

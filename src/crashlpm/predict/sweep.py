@@ -23,6 +23,7 @@ from .guards import (
     element_motion,
     group_warnings,
     line_warnings,
+    plausibility_warnings,
     range_warnings,
 )
 from .result import _MODEL_KEYS, METRIC_KEYS, Prediction, PredictionRow
@@ -96,7 +97,7 @@ def _same(kind: str, text: str) -> Finding:
     return Finding(kind, text, text)
 
 
-def _run_checks(run: _Run, res):
+def _run_checks(run: _Run, res, closing_mps: float = math.nan):
     """``(metrics, metrics2, findings, extrapolated ends, time of max crush)`` of one row."""
     warn: list[Finding] = []
     rule = run.rule
@@ -118,13 +119,16 @@ def _run_checks(run: _Run, res):
         if res.unphysical:
             warn.append(clamped)
         return metrics, None, warn, [], math.nan
-    lw, extrap = line_warnings(run.ends, element_motion(run.model, res), rule)
+    motion = element_motion(run.model, res)
+    lw, extrap = line_warnings(run.ends, motion, rule)
     warn += lw
     if res.unphysical:
         cw = clamp_warnings(run.engine, run.engine_params, run.engine_rule,
                             element_motion(run.engine, res), run.ends, rule)
         warn += cw or [clamped]
     metrics, metrics2 = _row_metrics(res)
+    rates = {p: float(np.max(np.abs(w))) for p, (_u, w) in motion.items() if w.size}
+    warn += plausibility_warnings(metrics, closing_mps, rates)
     crush = crush_coordinate(run.model, res)
     i_max = int(np.argmax(crush))
     if i_max == crush.size - 1:
@@ -249,11 +253,15 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         warn = range_warnings(v, m, fi.calibrated_range, mass2_kg=m2, speed2_kmh=v2,
                               cal_mass2_kg=fi.mass2_kg, cal_speed2_kmh=fi.speed2_kmh)
         outside = bool(warn)
-        metrics, metrics2, more, extrap, t_max = _run_checks(run, res)
+        # the speed at which the bodies meet: a target's own speed adds to the bullet's
+        v_other = (v2 or 0.0) if getattr(model, "second_speed", False) else 0.0
+        closing = (v + v_other) / 3.6
+        metrics, metrics2, more, extrap, t_max = _run_checks(run, res, closing)
         warn = warn + more
         flags = {"diverged": bool(res.diverged), "nonfinite": bool(res.nonfinite),
                  "unphysical": bool(res.unphysical), "outside_range": outside,
-                 "extrapolated": bool(extrap)}
+                 "extrapolated": bool(extrap),
+                 "implausible": any(f.kind.startswith("plausibility:") for f in more)}
         row = PredictionRow(
             speed_kmh=v, mass_kg=m, speed2_kmh=v2, mass2_kg=m2,
             metrics={k: metrics.get(k, math.nan) for k in (*METRIC_KEYS, "restitution")}

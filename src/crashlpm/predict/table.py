@@ -32,7 +32,8 @@ BAND_COLUMNS = (("max_crush_m", "Cm band (m)", 4), ("time_of_max_crush_s", "tm b
 
 _METRICS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
             "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
-_FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated")
+_FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated",
+          "implausible")
 
 #: columns of the CSV file (``mass2_kg``/``speed2_kmh`` only for two-body models)
 CSV_COLUMNS = ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *_METRICS, "restitution",
@@ -68,7 +69,8 @@ def parse_list(text: str, *, name: str) -> list[float]:
 
 def row_marks(row) -> str:
     """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end,
-    ``out`` outside the calibrated range, ``clamp``, ``DIVERGED``, ``NaN``."""
+    ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
+    ``NaN``."""
     f = row.flags
     marks = []
     if row.calibration_point:
@@ -79,6 +81,8 @@ def row_marks(row) -> str:
         marks.append("ext:" + "+".join(row.extrapolated))
     if f.get("unphysical"):
         marks.append("clamp")
+    if f.get("implausible"):
+        marks.append("implausible")
     if f.get("nonfinite"):
         marks.append("NaN")
     elif f.get("diverged"):
@@ -104,6 +108,9 @@ def table_legend(prediction) -> list[str]:
                f"{mlo:.4g}-{mhi:.4g} kg)",
         "clamp": "a stiffness or damping line fell below zero and was clamped at zero "
                  "(unphysical)",
+        "implausible": "the run gave back more than a passive structure can (rebound "
+                       "faster than the closing speed, restitution > 1 or an element far "
+                       "faster than the closing speed): not a prediction",
         "NaN": "the run became NaN or infinite: no metrics",
         "DIVERGED": "the run diverged (the structure did not stop the mass): no metrics",
     }

@@ -18,7 +18,10 @@ def _band_arrays(rows, key):
 
 
 def _predicted_pulses(pred):
-    """(speed, t, a, a_lo, a_hi) of each row's vehicle pulse, with the ensemble's envelope."""
+    """(speed_kmh, t, a, a_lo, a_hi, excluded reason) of each row's vehicle pulse, with
+    the ensemble's envelope; the reason is ``""`` for a row drawn as a prediction."""
+    from .style import excluded_reason
+
     out = []
     for j, row in enumerate(pred.rows):
         r = pred.batch.result(j)
@@ -28,7 +31,8 @@ def _predicted_pulses(pred):
             A = np.vstack([a] + [np.asarray(b.result(j).bodies[0].a, float)
                                  for b in pred.member_batches])
             lo, hi = np.nanmin(A, axis=0), np.nanmax(A, axis=0)
-        out.append((row.speed_kmh, np.asarray(r.t, float), a, lo, hi))
+        out.append((row.speed_kmh, np.asarray(r.t, float), a, lo, hi,
+                     excluded_reason(row.to_dict())))
     return out
 
 

@@ -1,8 +1,11 @@
 """Figures of a fit report (matplotlib, no screen needed).
 
-Each function takes plain data and returns a matplotlib Figure; the report
-embeds them as inline SVG and ``crashlpm report --figures DIR`` also saves
-them as PNG or SVG files.
+Each function takes plain data (SI) and returns a matplotlib Figure; the
+report embeds them as inline SVG and ``crashlpm report --figures DIR`` also
+saves them as PNG or SVG files. Every figure draws in the units of
+:data:`crashlpm.report.style.UNITS_LINE` and the colours of
+:data:`crashlpm.report.style.PALETTE`; a figure with more than one line has
+a legend, and every reference line is named in it.
 """
 
 from __future__ import annotations
@@ -10,13 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..units import G
+from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
-__all__ = ["kinematics_figure", "force_crush_figure", "characteristics_figure",
-           "sweep_figure", "history_figure", "pulses_figure", "ASI_BANDS"]
+__all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
+           "characteristics_figure", "sweep_figure", "history_figure", "pulses_figure",
+           "pulses_compare_figure", "ASI_BANDS"]
 
-#: EN 1317-2 impact severity classes: (lower, upper, label, colour)
-ASI_BANDS = ((0.0, 1.0, "A", "#d9f2d9"), (1.0, 1.4, "B", "#fff3c4"),
-             (1.4, 1.9, "C", "#ffe0c2"), (1.9, np.inf, "above C", "#f8d0d0"))
+#: EN 1317-2 impact severity classes: (lower, upper, class code, colour)
+ASI_BANDS = ((0.0, 1.0, "A", "#e8f4ee"), (1.0, 1.4, "B", "#fdf6d8"),
+             (1.4, 1.9, "C", "#fbe9d3"), (1.9, np.inf, "none", "#f6dcd3"))
 
 
 def _plt():
@@ -33,110 +38,172 @@ def close(fig) -> None:
     _plt().close(fig)
 
 
-def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
-    """Acceleration, velocity and displacement of test and model against time.
+def _legend(ax, **kw) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, **kw)
 
-    ``test``: list of (name, t, a, v, x) or None; ``bodies``: list of
-    (name, t, a, v, x) of the model; ``band``: (t, (a_lo, a_hi), (v_lo, v_hi),
-    (x_lo, x_hi)) of the first body over the fit's ensemble, drawn shaded.
+
+def curves_figure(series, *, band=None):
+    """Acceleration (g), velocity (m/s) and displacement (m) against time (s).
+
+    ``series``: list of ``(label, t, a, v, x, colour, kind)``, ``kind``
+    ``"test"`` (thin solid) or ``"model"`` (dashed); ``band``: ``(t, (a_lo,
+    a_hi), (v_lo, v_hi), (x_lo, x_hi))`` over the fit's ensemble, shaded in the
+    model's colour.
     """
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
-    for i, (name, t, a, v, x) in enumerate(test or []):
-        c = colours[i % 4]
-        axes[0].plot(t * 1e3, a / G, color=c, lw=1.0, alpha=0.55, label=f"{labels[0]} {name}")
-        axes[1].plot(t * 1e3, v * 3.6, color=c, lw=1.0, alpha=0.55)
-        axes[2].plot(t * 1e3, x, color=c, lw=1.0, alpha=0.55)
-    for i, (name, t, a, v, x) in enumerate(bodies):
-        c = colours[i % 4]
-        axes[0].plot(t * 1e3, a / G, color=c, lw=1.6, ls="--", label=f"{labels[1]} {name}")
-        axes[1].plot(t * 1e3, v * 3.6, color=c, lw=1.6, ls="--")
-        axes[2].plot(t * 1e3, x, color=c, lw=1.6, ls="--")
+    for label, t, a, v, x, colour, kind in series:
+        style = (dict(lw=1.1, ls="-", alpha=0.8) if kind == "test"
+                 else dict(lw=1.6, ls="--"))
+        for ax, y in zip(axes, (np.asarray(a) / G, v, x)):
+            ax.plot(t, y, color=colour, label=label, gid=f"{kind}-line", **style)
     if band is not None:
-        tb = band[0] * 1e3
-        for ax, (lo, hi), scale in zip(axes, band[1:], (1 / G, 3.6, 1.0)):
-            ax.fill_between(tb, lo * scale, hi * scale, color=colours[0], alpha=0.18, lw=0,
-                            label="ensemble band" if ax is axes[0] else None)
-    for ax, lab in zip(axes, ("acceleration (g)", "velocity (km/h)", "displacement (m)")):
-        ax.set_xlabel("time from contact (ms)")
+        for ax, (lo, hi), scale in zip(axes, band[1:], (1 / G, 1.0, 1.0)):
+            ax.fill_between(band[0], lo * scale, hi * scale, color=PALETTE["model"],
+                            alpha=0.18, lw=0, label="model: ensemble band")
+    for ax, lab in zip(axes, ("acceleration (g)", "velocity (m/s)", "displacement (m)")):
+        ax.set_xlabel("time from contact (s)")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    _legend(axes[0])
     fig.tight_layout()
     return fig
 
 
-def force_crush_figure(test_xf, model_xf):
-    """Force against crush: the test's ``-m a`` and the model's element force."""
+def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
+    """Acceleration, velocity and displacement of test and model against time.
+
+    ``test``: list of (name, t, a, v, x) or None; ``bodies``: list of
+    (name, t, a, v, x) of the model; ``band``: see :func:`curves_figure`.
+    Test in :data:`PALETTE`'s test colours, model in its model colours.
+    """
+    tc, mc = (PALETTE["test"], PALETTE["test2"]), (PALETTE["model"], PALETTE["model2"])
+    series = [(f"{labels[0]}: {name}", t, a, v, x, tc[min(i, 1)], "test")
+              for i, (name, t, a, v, x) in enumerate(test or [])]
+    series += [(f"{labels[1]}: {name}", t, a, v, x, mc[min(i, 1)], "model")
+               for i, (name, t, a, v, x) in enumerate(bodies)]
+    return curves_figure(series, band=band)
+
+
+def force_crush_figure(test_xf, model_xf, *, models=None):
+    """Force (N) against crush (m): the test's ``-m a`` and the model's element force
+    (``models``: several, as ``(label, x, f, colour)``, instead of ``model_xf``)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     if test_xf is not None:
-        ax.plot(test_xf[0], test_xf[1] / 1e3, lw=1.0, alpha=0.6, label="test (-m a)")
-    ax.plot(model_xf[0], model_xf[1] / 1e3, lw=1.6, ls="--", color="#d62728", label="model")
+        ax.plot(test_xf[0], test_xf[1], lw=1.1, alpha=0.8, color=PALETTE["test"],
+                label="test (-m a)", gid="test-line")
+    for label, x, f, colour in models or [("model", model_xf[0], model_xf[1],
+                                            PALETTE["model"])]:
+        ax.plot(x, f, lw=1.6, ls="--", color=colour, label=label, gid="model-line")
     ax.set_xlabel("crush (m)")
-    ax.set_ylabel("force (kN)")
+    ax.set_ylabel("force (N)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _legend(ax)
     fig.tight_layout()
     return fig
 
 
 def characteristics_figure(x, k, v, c, *, x_end=None, v_end=None, rule=None):
-    """Stiffness k(x) and damping c(v) of the calibrated element, as the model runs
-    them (beyond the lines' ends: under ``rule``, named in the legend)."""
+    """Stiffness k(x) (N/m) and damping c(v) (N*s/m) of the calibrated element, as
+    the model runs them (beyond the lines' ends: under ``rule``, named in the legend)."""
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
-    lab = None if rule is None else f"as run ({rule} beyond the end)"
-    a1.plot(x, k / 1e3, lw=1.6, label=lab)
-    a2.plot(v, c / 1e3, lw=1.6, color="#2ca02c", label=lab)
+    lab = "model" if rule is None else f"model, as run ({rule} beyond the end)"
+    a1.plot(x, k, lw=1.6, color=PALETTE["model"], label=lab)
+    a2.plot(v, c, lw=1.6, color=PALETTE["model"], label=lab)
     if x_end is not None:
-        a1.axvline(x_end, color="grey", ls=":", lw=1)
-        a1.text(x_end, a1.get_ylim()[1] * 0.95, " end of calibrated line", fontsize=7,
-                va="top")
+        a1.axvline(x_end, color=PALETTE["line_end"], ls=":", lw=1.4,
+                   label=f"end of the calibrated line: {x_end:.4g} m", gid="line-end")
     if v_end is not None:
-        a2.axvline(v_end, color="grey", ls=":", lw=1)
+        a2.axvline(v_end, color=PALETTE["line_end"], ls=":", lw=1.4,
+                   label=f"end of the calibrated line: {v_end:.4g} m/s", gid="line-end")
     a1.set_xlabel("crush x (m)")
-    a1.set_ylabel("stiffness k(x) (kN/m)")
+    a1.set_ylabel("stiffness k(x) (N/m)")
     a2.set_xlabel("crush speed v (m/s)")
-    a2.set_ylabel("damping c(v) (kN s/m)")
+    a2.set_ylabel("damping c(v) (N*s/m)")
     for ax in (a1, a2):
         ax.grid(alpha=0.3)
-        if lab:
-            ax.legend(fontsize=7, loc="lower right")
+        _legend(ax, loc="lower right")
     fig.tight_layout()
     return fig
 
 
-def sweep_figure(speeds_kmh, cm, asi, *, calibrated_kmh=None, cm_band=None, asi_band=None):
-    """Maximum crush and ASI against impact speed, with the ASI class bands; the
-    bands over the fit's ensemble (``(low, high)`` arrays) shaded around them."""
+def _excluded_markers(ax, x, y, excluded, colour, labelled: bool) -> None:
+    """Rows left out of the curve: a hollow crossed marker at their value, or at the
+    top edge when they have none (a diverged run); one legend entry per axes."""
+    from matplotlib.transforms import blended_transform_factory
+
+    idx = np.flatnonzero(excluded)
+    if idx.size == 0:
+        return
+    label = None if labelled else EXCLUDED_LABEL
+    fin = idx[np.isfinite(y[idx])]
+    style = dict(marker="X", s=70, facecolors="none", edgecolors=colour,
+                 linewidths=1.4, zorder=4, gid="unphysical-marker")
+    if fin.size:
+        ax.scatter(x[fin], y[fin], label=label, **style)
+        label = None
+    nan = idx[~np.isfinite(y[idx])]
+    if nan.size:
+        tr = blended_transform_factory(ax.transData, ax.transAxes)
+        ax.scatter(x[nan], np.full(nan.size, 0.95), transform=tr, label=label, **style)
+
+
+def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
+    """Maximum crush (m) and ASI against impact speed (m/s), with the ASI classes.
+
+    ``curves``: list of dicts with ``label``, ``colour``, ``speed_mps``, ``cm``,
+    ``asi``, ``excluded`` (bool per row: drawn as hollow crossed markers, left out
+    of the line, in ``excluded_colour``, default the palette's) and optional ``cm_band``/``asi_band`` (``(low, high)`` arrays over
+    the fit's ensemble, shaded). ``calibrated_mps``: the calibration speed
+    (a labelled dotted line); ``calibrated_range_mps``: ``(lo, hi)``, shaded
+    when it is a range.
+    """
     plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
-    a1.plot(speeds_kmh, cm, "o-", lw=1.5)
-    if cm_band is not None:
-        a1.fill_between(speeds_kmh, cm_band[0], cm_band[1], alpha=0.2, lw=0,
-                        label="ensemble band")
-        a1.legend(fontsize=7)
-    a1.set_xlabel("impact speed (km/h)")
-    a1.set_ylabel("max dynamic crush Cm (m)")
-    top = max(2.0, float(np.nanmax(asi)) * 1.15) if np.isfinite(asi).any() else 2.0
-    for lo, hi, lab, col in ASI_BANDS:
-        a2.axhspan(lo, min(hi, top), color=col, zorder=0)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]) if curves else []
+    fin = np.isfinite(asi_all)
+    top = max(2.0, float(np.nanmax(asi_all[fin])) * 1.15) if np.any(fin) else 2.0
+    x1 = max(float(np.max(c["speed_mps"])) for c in curves) if curves else 1.0
+    for lo, hi, code, col in ASI_BANDS:
         if lo < top:
-            a2.text(speeds_kmh[0], min((lo + min(hi, top)) / 2, top), f" class {lab}",
-                    fontsize=7, va="center")
-    a2.plot(speeds_kmh, asi, "o-", lw=1.5, color="#d62728", zorder=2)
-    if asi_band is not None:
-        a2.fill_between(speeds_kmh, asi_band[0], asi_band[1], color="#d62728", alpha=0.2,
-                        lw=0, zorder=1)
-    a2.set_ylim(0, top)
-    a2.set_xlabel("impact speed (km/h)")
-    a2.set_ylabel("ASI (EN 1317)")
+            a2.axhspan(lo, min(hi, top), color=col, zorder=0)
+            a2.text(x1, (lo + min(hi, top)) / 2, f"ASI class {asi_class_label(code)} ",
+                    fontsize=7, va="center", ha="right", zorder=1)
+    marked: list = []
+    for c in curves:
+        sp = np.asarray(c["speed_mps"], float)
+        ex = np.asarray(c.get("excluded", np.zeros(sp.size, bool)), bool)
+        for ax, key in ((a1, "cm"), (a2, "asi")):
+            y = np.asarray(c[key], float)
+            ok = ~ex
+            ax.plot(sp[ok], y[ok], "o-", lw=1.5, color=c["colour"], label=c["label"],
+                    zorder=3, gid="prediction-line")
+            band = c.get(f"{key}_band")
+            if band is not None:
+                ax.fill_between(sp[ok], np.asarray(band[0])[ok], np.asarray(band[1])[ok],
+                                color=c["colour"], alpha=0.2, lw=0, zorder=2,
+                                label=f"{c['label']}: ensemble band")
+            _excluded_markers(ax, sp, y, ex, c.get("excluded_colour", PALETTE["unphysical"]),
+                              any(m is ax for m in marked))
+            if ex.any():
+                marked.append(ax)
     for ax in (a1, a2):
+        if calibrated_range_mps is not None and calibrated_range_mps[1] > calibrated_range_mps[0]:
+            ax.axvspan(*calibrated_range_mps, color=PALETTE["range"], alpha=0.15, lw=0,
+                       label="calibrated range", zorder=0)
+        if calibrated_mps is not None:
+            ax.axvline(calibrated_mps, color=PALETTE["calibration"], ls=":", lw=1.6,
+                       label=f"calibration speed {speed_text(calibrated_mps)}",
+                       gid="calibration-line")
+        ax.set_xlabel("impact speed (m/s)")
         ax.grid(alpha=0.3)
-        if calibrated_kmh is not None:
-            ax.axvline(calibrated_kmh, color="grey", ls=":", lw=1)
+        _legend(ax)
+    a1.set_ylabel("max dynamic crush Cm (m)")
+    a2.set_ylim(0, top)
+    a2.set_ylabel("ASI (EN 1317), -")
     fig.tight_layout()
     return fig
 
@@ -147,7 +214,7 @@ def history_figure(history):
     fig, ax = plt.subplots(figsize=(5.5, 3.4))
     h = np.asarray(history, dtype=float)
     if h.size:
-        ax.plot(h[:, 0], h[:, 1], lw=1.5)
+        ax.plot(h[:, 0], h[:, 1], lw=1.5, color=PALETTE["model"])
         if (h[:, 1] > 0).all():
             ax.set_yscale("log")
     ax.set_xlabel("model evaluations")
@@ -157,23 +224,59 @@ def history_figure(history):
     return fig
 
 
-def pulses_figure(pulses):
-    """Predicted vehicle acceleration at each sweep speed, the ensemble's band shaded.
+def _pulse_lines(ax, pulses, colours, label_of):
+    for i, p in enumerate(pulses):
+        v, t, a, lo, hi = p[:5]
+        reason = p[5] if len(p) > 5 else ""
+        if reason:  # not a prediction: named in the legend, not drawn
+            ax.plot([], [], ls="none", marker="X", mfc="none", color=PALETTE["unphysical"],
+                    label=f"{label_of(i, v)}: {EXCLUDED_LABEL}")
+            continue
+        c = colours[i % len(colours)]
+        ax.plot(t, np.asarray(a) / G, color=c, lw=1.3, label=label_of(i, v),
+                gid="prediction-line")
+        if lo is not None:
+            ax.fill_between(t, lo / G, hi / G, color=c, alpha=0.2, lw=0)
 
-    ``pulses``: list of (speed_kmh, t, a, a_lo, a_hi) (``a_lo``/``a_hi`` None
-    without an ensemble), SI.
+
+def pulses_figure(pulses):
+    """Predicted vehicle acceleration (g) at each sweep speed against time (s), the
+    ensemble's band shaded.
+
+    ``pulses``: list of ``(speed_kmh, t, a, a_lo, a_hi[, excluded reason])``
+    (``a_lo``/``a_hi`` None without an ensemble), SI but for the speed; a row with a
+    reason is named in the legend and not drawn.
     """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(10, 3.6))
-    cmap = plt.get_cmap("viridis")
-    for i, (v, t, a, lo, hi) in enumerate(pulses):
-        c = cmap(i / max(1, len(pulses) - 1))
-        ax.plot(t * 1e3, a / G, color=c, lw=1.3, label=f"{v:g} km/h")
-        if lo is not None:
-            ax.fill_between(t * 1e3, lo / G, hi / G, color=c, alpha=0.2, lw=0)
-    ax.set_xlabel("time from contact (ms)")
+    _pulse_lines(ax, pulses, SPEED_COLOURS, lambda i, v: speed_text(v / 3.6))
+    ax.set_xlabel("time from contact (s)")
     ax.set_ylabel("acceleration (g)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    _legend(ax, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def pulses_compare_figure(fits):
+    """Predicted pulses of several fits, one panel per speed.
+
+    ``fits``: list of ``(label, colour, pulses)`` with ``pulses`` as in
+    :func:`pulses_figure`; the fits' speeds are matched by value.
+    """
+    plt = _plt()
+    speeds = sorted({round(float(p[0]), 6) for _l, _c, ps in fits for p in ps})
+    n = max(1, len(speeds))
+    fig, axes = plt.subplots(1, n, figsize=(min(3.2 * n, 16), 3.4), squeeze=False,
+                             sharey=True)
+    for ax, v in zip(axes[0], speeds):
+        for label, colour, ps in fits:
+            mine = [p for p in ps if round(float(p[0]), 6) == v]
+            _pulse_lines(ax, mine, (colour,), lambda i, _v, lab=label: lab)
+        ax.set_title(speed_text(v / 3.6), fontsize=8)
+        ax.set_xlabel("time from contact (s)")
+        ax.grid(alpha=0.3)
+        _legend(ax)
+    axes[0][0].set_ylabel("acceleration (g)")
     fig.tight_layout()
     return fig

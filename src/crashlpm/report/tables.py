@@ -1,0 +1,134 @@
+"""HTML tables of a report, in the units of :data:`crashlpm.report.style.UNITS_LINE`:
+the metrics of test and model, the prediction sweep (its unphysical rows
+marked with the reason), the parameters; one fit or several side by side."""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .style import asi_class_label, excluded_reason
+
+__all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS"]
+
+#: (key, label, unit, scale from the key's unit to the report's)
+METRICS = [
+    ("max_crush_m", "max dynamic crush C<sub>m</sub>", "m", 1.0),
+    ("time_of_max_crush_s", "time of max crush t<sub>m</sub>", "s", 1.0),
+    ("rebound_velocity_mps", "rebound velocity", "m/s", 1.0),
+    ("delta_v_mps", "delta-V", "m/s", 1.0),
+    ("restitution", "coefficient of restitution", "-", 1.0),
+    ("peak_accel_g", "peak acceleration", "g", 1.0),
+    ("clip3ms_g", "3 ms clip", "g", 1.0),
+    ("olc_g", "OLC", "g", 1.0),
+    ("asi", "ASI", "-", 1.0),
+    ("thiv_kmh", "THIV", "m/s", 1 / 3.6),
+    ("phd_g", "PHD", "g", 1.0),
+]
+
+#: (key, heading, scale) of the sweep; speed and class are written by hand
+_SWEEP = [("mass_kg", "mass (kg)", 1.0), ("max_crush_m", "C<sub>m</sub> (m)", 1.0),
+          ("time_of_max_crush_s", "t<sub>m</sub> (s)", 1.0), ("asi", "ASI (-)", 1.0),
+          ("rebound_velocity_mps", "rebound (m/s)", 1.0),
+          ("peak_accel_g", "peak (g)", 1.0)]
+
+
+def num(v, scale=1.0) -> str:
+    """A table cell: 4 significant digits, a dash for a missing or undefined value."""
+    if v is None:
+        return "&ndash;"
+    if scale is None or isinstance(v, str):
+        return html.escape(str(v))
+    try:
+        f = float(v) * scale
+    except (TypeError, ValueError):
+        return html.escape(str(v))
+    return "&ndash;" if not np.isfinite(f) else f"{f:.4g}"
+
+
+def metrics_table(columns: Sequence[tuple[str, dict]]) -> str:
+    """The metrics table: ``columns`` of (heading, metrics dict) beside each other."""
+    head = "".join(f"<th>{html.escape(h)}</th>" for h, _m in columns)
+    rows = "".join(
+        f"<tr><th>{lab}</th><td class=l>{u}</td>"
+        + "".join(f"<td>{num((m or {}).get(k), s)}</td>" for _h, m in columns) + "</tr>"
+        for k, lab, u, s in METRICS)
+    return f"<table><tr><th>metric</th><th>unit</th>{head}</tr>{rows}</table>"
+
+
+def _speed_cell(kmh) -> str:
+    try:
+        v = float(kmh)
+    except (TypeError, ValueError):
+        return "&ndash;"
+    return f"{v / 3.6:.4g} ({v:.4g} km/h)"
+
+
+def sweep_table(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
+    """The sweep, one row per speed and mass (``predict --json``'s rows). A row the
+    curves leave out is marked ``unphysical``, with the reason in its last cell."""
+    fit_head = "<th>fit</th>" if fit_label is not None else ""
+    head = (f"<tr>{fit_head}<th>speed (m/s)</th>"
+            + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[:4])
+            + "<th>ASI class (EN 1317-2)</th>"
+            + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[4:])
+            + "<th class=l>notes</th></tr>")
+    return f"<table class=sweep>{head}{sweep_rows(rows, fit_label=fit_label)}</table>"
+
+
+def sweep_rows(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
+    """The ``<tr>`` of :func:`sweep_table` (a comparison puts several fits' in one)."""
+    out = []
+    for r in rows:
+        why = excluded_reason(r)
+        cls = " class=unphysical" if why else ""
+        mark = (f"<b>{html.escape('unphysical, excluded from the curves')}</b>: "
+                f"{html.escape(why)}") if why else ""
+        if r.get("calibration_point"):
+            mark = "calibration test" + ("; " + mark if mark else "")
+        cells = [f"<td class=l>{html.escape(fit_label)}</td>"] if fit_label is not None else []
+        cells.append(f"<td>{_speed_cell(r.get('speed_kmh'))}</td>")
+        cells += [f"<td>{num(r.get(k), s)}</td>" for k, _h, s in _SWEEP[:4]]
+        cells.append(f"<td class=l>{html.escape(asi_class_label(r.get('asi_class')))}</td>")
+        cells += [f"<td>{num(r.get(k), s)}</td>" for k, _h, s in _SWEEP[4:]]
+        cells.append(f"<td class=l>{mark}</td>")
+        out.append(f"<tr{cls}>{''.join(cells)}</tr>")
+    return "".join(out)
+
+
+def parameters_table(model, columns: Sequence[tuple[str, dict]], *,
+                     fixed: Sequence[set] | None = None) -> str:
+    """Parameters with unit and meaning, one value column per fit (``columns``: heading
+    and parameters); ``model`` declares units and meanings (the first fit's model; a
+    parameter another model has is listed with its own unit when known)."""
+    units = {s.name: s.unit for s in model.specs}
+    desc = {s.name: s.description for s in model.specs}
+    names: list[str] = []
+    for _h, params in columns:
+        names += [n for n in params if n not in names]
+    fixed = list(fixed or [set()] * len(columns))
+    head = "".join(f"<th>{html.escape(h)}</th>" for h, _p in columns)
+    rows = []
+    for n in names:
+        vals = "".join(f"<td>{num(p.get(n))}</td>" for _h, p in columns)
+        fx = " (fixed from the test)" if any(n in f for f in fixed) else ""
+        rows.append(f"<tr><th>{html.escape(n)}</th>{vals}<td class=l>"
+                    f"{html.escape(units.get(n, ''))}</td><td class=l>"
+                    f"{html.escape(desc.get(n, ''))}{fx}</td></tr>")
+    return (f"<table><tr><th>name</th>{head}<th>unit</th><th>meaning</th></tr>"
+            f"{''.join(rows)}</table>")
+
+
+def plain(v: Any) -> str:
+    """A provenance value as text (JSON for lists and objects)."""
+    import json
+
+    if isinstance(v, (dict, list, tuple)):
+        try:
+            return json.dumps(v, default=str)
+        except (TypeError, ValueError):
+            return str(v)
+    return str(v)
