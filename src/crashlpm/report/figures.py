@@ -158,8 +158,8 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     ``asi``, ``excluded`` (bool per row: drawn as hollow crossed markers, left out
     of the line, in ``excluded_colour``, default the palette's) and optional ``cm_band``/``asi_band`` (``(low, high)`` arrays over
     the fit's ensemble, shaded). ``calibrated_mps``: the calibration speed
-    (a labelled dotted line); ``calibrated_range_mps``: ``(lo, hi)``, shaded
-    when it is a range.
+    (a labelled dotted line), or several as ``(speed_mps, label, colour)``;
+    ``calibrated_range_mps``: ``(lo, hi)``, shaded when it is a range.
     """
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
@@ -194,10 +194,8 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
         if calibrated_range_mps is not None and calibrated_range_mps[1] > calibrated_range_mps[0]:
             ax.axvspan(*calibrated_range_mps, color=PALETTE["range"], alpha=0.15, lw=0,
                        label="calibrated range", zorder=0)
-        if calibrated_mps is not None:
-            ax.axvline(calibrated_mps, color=PALETTE["calibration"], ls=":", lw=1.6,
-                       label=f"calibration speed {speed_text(calibrated_mps)}",
-                       gid="calibration-line")
+        for v, lab, col in _calibration_lines(calibrated_mps):
+            ax.axvline(v, color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
         ax.set_xlabel("impact speed (m/s)")
         ax.grid(alpha=0.3)
         _legend(ax)
@@ -206,6 +204,16 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     a2.set_ylabel("ASI (EN 1317), -")
     fig.tight_layout()
     return fig
+
+
+def _calibration_lines(calibrated):
+    if calibrated is None:
+        return []
+    if isinstance(calibrated, (int, float, np.floating)):
+        v = float(calibrated)
+        return [(v, f"calibration speed {speed_text(v)}", PALETTE["calibration"])]
+    return [(float(v), f"{lab}: calibration speed {speed_text(float(v))}", col)
+            for v, lab, col in calibrated]
 
 
 def history_figure(history):

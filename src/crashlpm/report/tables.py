@@ -67,16 +67,21 @@ def _speed_cell(kmh) -> str:
     return f"{v / 3.6:.4g} ({v:.4g} km/h)"
 
 
-def sweep_table(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
-    """The sweep, one row per speed and mass (``predict --json``'s rows). A row the
-    curves leave out is marked ``unphysical``, with the reason in its last cell."""
-    fit_head = "<th>fit</th>" if fit_label is not None else ""
+def sweep_table(rows: Sequence[dict], *, groups: Sequence[tuple[str, Sequence[dict]]] = ()
+                ) -> str:
+    """The sweep, one row per speed and mass (``predict --json``'s rows); with
+    ``groups`` (fit label, rows) instead, several fits' rows with a ``fit`` column.
+    A row the curves leave out is marked ``unphysical``, with the reason in its
+    last cell."""
+    fit_head = "<th>fit</th>" if groups else ""
     head = (f"<tr>{fit_head}<th>speed (m/s)</th>"
             + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[:4])
             + "<th>ASI class (EN 1317-2)</th>"
             + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[4:])
             + "<th class=l>notes</th></tr>")
-    return f"<table class=sweep>{head}{sweep_rows(rows, fit_label=fit_label)}</table>"
+    body = ("".join(sweep_rows(r, fit_label=lab) for lab, r in groups) if groups
+            else sweep_rows(rows))
+    return f"<table class=sweep>{head}{body}</table>"
 
 
 def sweep_rows(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
@@ -102,10 +107,10 @@ def sweep_rows(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
 def parameters_table(model, columns: Sequence[tuple[str, dict]], *,
                      fixed: Sequence[set] | None = None) -> str:
     """Parameters with unit and meaning, one value column per fit (``columns``: heading
-    and parameters); ``model`` declares units and meanings (the first fit's model; a
-    parameter another model has is listed with its own unit when known)."""
-    units = {s.name: s.unit for s in model.specs}
-    desc = {s.name: s.description for s in model.specs}
+    and parameters); ``model`` (one, or one per fit) declares units and meanings."""
+    models = model if isinstance(model, (list, tuple)) else [model]
+    units = {s.name: s.unit for m in reversed(models) for s in m.specs}
+    desc = {s.name: s.description for m in reversed(models) for s in m.specs}
     names: list[str] = []
     for _h, params in columns:
         names += [n for n in params if n not in names]
