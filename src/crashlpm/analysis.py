@@ -200,8 +200,9 @@ def analyze_channel(
     ----------
     test : CrashTest
     channel : int or str
-        Channel number, code or name; several numbers (``"93,94"``) give
-        their average, with the spread between them in ``average``.
+        Channel number, code or name; several numbers (``"93+94"`` or
+        ``"93,94"``) give their average, with the spread between them in
+        ``average``.
     filter : str or None
         Filter for the pulse: ``"auto"`` (default: the SAE J211-1 class of
         the channel's kind, CFC 60 for vehicle structure, 180 for a chest,
@@ -321,13 +322,22 @@ def _bridged(test: CrashTest, info: ChannelInfo):
 
 
 def channel_keys(channel: int | str | list | tuple) -> list:
-    """``[93, 94]`` for ``"93,94"`` or a list; ``[key]`` for one channel."""
+    """``[93, 94]`` for ``"93+94"``, ``"93,94"`` or a list; ``[key]`` for one channel.
+
+    ``+`` is the spelling of an average wherever a comma means something else
+    (``fit``'s one channel per test: ``--channel 93+94,12``).
+    """
     if isinstance(channel, (list, tuple)):
         return list(channel)
-    if isinstance(channel, str) and "," in channel:
-        keys = [k.strip() for k in channel.split(",") if k.strip()]
-        if len(keys) < 2:
-            raise InputError(f"--channel {channel!r}: expected N or N,N,... (channels to average)")
+    if isinstance(channel, str) and ("," in channel or "+" in channel):
+        if "," in channel and "+" in channel:
+            raise InputError(f"--channel {channel!r}: expected N+N+... or N,N,... (channels "
+                             "to average), not both")
+        sep = "+" if "+" in channel else ","
+        keys = [k.strip() for k in channel.split(sep)]
+        if len(keys) < 2 or not all(keys):
+            raise InputError(f"--channel {channel!r}: expected N{sep}N{sep}... (channels to "
+                             "average)")
         return keys
     return [channel]
 

@@ -239,6 +239,8 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
         "iso18571": _iso18571(case.ks[0], vk.a, case.m_test.get("time_of_max_crush_s"))
         if ok else None,
     }
+    if prov.get("average") is not None:  # an averaged channel: its spread, per test
+        rec["average"] = prov["average"]
     return {"record": rec, "full": full, "ok": ok, "vk": vk, "metrics_model2": m_model2}
 
 

@@ -22,6 +22,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..signals.integrate import Kinematics
+from ..units import G
 from .defaults import DEFAULT_MODEL
 from .fit import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW, calibrate_pulses
 from .result import Fit
@@ -96,7 +97,9 @@ def calibrate(
         A registry name (with ``model_options``) or a model value; default
         :data:`~crashlpm.calibrate.defaults.DEFAULT_MODEL` (``front-structure``).
     channel : int or str, optional
-        The vehicle's acceleration channel (the only one if omitted).
+        The vehicle's acceleration channel (the only one if omitted);
+        ``"93+94"`` averages channels (the provenance's ``average`` keeps the
+        channels, the spread between them and each one's Cm).
     channel2 : int or str, optional
         The second body's channel: the occupant's chest for the occupant
         model, the other vehicle for the two-vehicle model. Needed by
@@ -277,12 +280,26 @@ def prepare_fit(
     it can be sent to a process that cannot read the test's path
     (:func:`calibrate_prepared` runs the calibration from it).
     """
-    from ..analysis import analyze_channel, own_speed, pick_channel
+    from ..analysis import analyze_channel, channel_keys, own_speed, pick_channel
 
     test = _open(test, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
                  static_crush_m=static_crush_m)
-    info = pick_channel(test, None if channel is None else str(channel))
-    first = analyze_channel(test, info.number, filter=filter, contact=contact)
+    average = None
+    if channel is not None and len(channel_keys(channel)) > 1:
+        # the mean of several channels ("93+94"): conditioned as one channel, the
+        # spread between them and each one's Cm kept in the provenance
+        first = analyze_channel(test, channel, filter=filter, contact=contact)
+        info = first.channel
+        per = first.average["metrics"]
+        alone = [analyze_channel(test, k, filter=filter, contact=contact).pulse
+                 for k in first.average["channels"]]
+        average = {"channels": first.average["channels"], "spread": first.average["spread"],
+                   "spread_conditioned": _pulse_spread([p.kinematics for p in alone]),
+                   "max_crush_m": (per.get("max_crush_m") or {}).get("channels"),
+                   "metrics": per}
+    else:
+        info = pick_channel(test, None if channel is None else str(channel))
+        first = analyze_channel(test, info.number, filter=filter, contact=contact)
     veh = first.vehicle
     m1 = mass_kg if mass_kg is not None else (None if veh is None else veh.mass_kg)
     if m1 is None or not (m1 > 0):
@@ -297,6 +314,8 @@ def prepare_fit(
         "bias_mps2": first.pulse.bias_mps2, "sign": first.pulse.sign,
         "crashlpm_version": __version__,
     }
+    if average is not None:  # a channel that can be read again: "93+94"
+        prov.update({"channel": info.code, "average": average})
     m2 = v2 = None
     two = len(model.body_names) > 1
     if two:
@@ -345,6 +364,18 @@ def prepare_fit(
     return {"pulses": pulses, "mass_kg": float(m1), "speed_mps": v1, "mass2_kg": m2,
             "speed2_mps": v2, "fixed": ends, "provenance": prov,
             "static_crush_m": None if veh is None or two else veh.max_static_crush_m}
+
+
+def _pulse_spread(kins) -> dict[str, float]:
+    """Spread between conditioned pulses of one test (same step, from contact), g:
+    ``rms_between_g`` over every pair's difference and ``max_abs_diff_g`` of any
+    pulse from their mean, over the span they share."""
+    n = min(k.a.size for k in kins)
+    stack = np.vstack([np.asarray(k.a[:n], float) for k in kins])
+    pairs = [stack[i] - stack[j] for i in range(len(kins)) for j in range(i + 1, len(kins))]
+    return {"rms_between_g": float(np.sqrt(np.mean(np.square(pairs))) / G),
+            "max_abs_diff_g": float(np.abs(stack - stack.mean(axis=0)).max() / G),
+            "t_span_s": [float(kins[0].t[0]), float(kins[0].t[n - 1])]}
 
 
 def calibrate_prepared(test: Mapping[str, Any], model, *, fixed=None, window=None,

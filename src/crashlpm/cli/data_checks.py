@@ -44,8 +44,10 @@ def check_fit_channels(args, *, stream=None) -> list[str]:
             if key is None and option == "--channel2":
                 continue
             try:
+                if isinstance(key, (list, tuple)):  # one channel (or average) per test
+                    key = key[i] if len(key) == len(paths) else None
                 keys = [None] if key is None else channel_keys(str(key))
-                if len(paths) > 1 and len(keys) == len(paths):  # one channel per test
+                if len(paths) > 1 and len(keys) == len(paths) and "+" not in str(key):
                     keys = [keys[i]]
                 infos = [pick_channel(test, k) for k in keys]
             except (CrashLPMError, ValueError):

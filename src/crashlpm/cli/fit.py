@@ -81,7 +81,9 @@ def _add_tests(p: argparse.ArgumentParser) -> None:
                    "tests of one design get one parameter set")
     p.add_argument("--channel", type=_per_test(str, "--channel"), metavar="N[,N...]",
                    help="channel number, code or name (CSV: header or 1-based signal index); "
-                   "one for all tests or one per test")
+                   "one for all tests or one per test; N+N averages channels (e.g. 93+94, "
+                   "the left and right rear floor; 93+94,12 for two tests): the fit file "
+                   "keeps the spread between them and each one's Cm")
     p.add_argument("--unit", type=_per_test(_unit, "--unit"), metavar="g|m/s2",
                    help="unit of the CSV signal columns (one for all tests or one per test)")
     p.add_argument("--mass-kg", type=_per_test(positive_float, "--mass-kg"), metavar="M[,M...]",
@@ -186,6 +188,24 @@ _OCCUPANT_ROWS = (("chest_peak_g", "chest peak (g)"), ("chest_clip3ms_g", "chest
                   ("time_of_max_excursion_s", "t excursion (s)"))
 
 
+def _print_averages(data) -> None:
+    """One line per averaged channel: the spread between the channels and their Cm."""
+    tests = data.get("tests") or [{"path": (data.get("provenance") or {}).get("path"),
+                                   "average": (data.get("provenance") or {}).get("average")}]
+    for t in tests:
+        avg = t.get("average")
+        if not avg:
+            continue
+        raw, cond = avg.get("spread") or {}, avg.get("spread_conditioned") or {}
+        nan = float("nan")
+        cms = ", ".join(f"{c:.4g}" for c in avg.get("max_crush_m") or [])
+        where = f"{t['path']}: " if len(tests) > 1 else ""
+        print(f"{where}average of channels {'+'.join(map(str, avg['channels']))}: rms "
+              f"difference between them {cond.get('rms_between_g', nan):.4g} g conditioned "
+              f"({raw.get('rms_between_g', nan):.4g} g raw), largest from the mean "
+              f"{cond.get('max_abs_diff_g', nan):.4g} g; Cm of each {cms} m")
+
+
 class _Progress:
     def __init__(self, stream, every_s: float = 0.5) -> None:
         self.stream, self.every, self.start = stream, every_s, time.perf_counter()
@@ -275,6 +295,7 @@ def run(args: argparse.Namespace) -> int:
                                [[i + 1, w, w / (2 * math.pi), z] for i, (w, z) in
                                 enumerate(zip(modes["natural_frequencies_rad_s"],
                                               modes["damping_ratios"]))], align="rrrr"))
+        _print_averages(result.data)
         rule = result.data.get("ensemble_rule")
         if rule:
             print(f"ensemble: {len(result.ensemble or [])} parameter sets within cost "

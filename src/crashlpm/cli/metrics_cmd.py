@@ -2,8 +2,8 @@
 
 The channel's class (vehicle structure, chest, head, ...) sets the default
 filter (SAE J211-1's class for it) and the metrics printed; the others are
-null in ``--json``. ``--channel 93,94`` averages channels and reports the
-spread between them. Data-quality flags of the channels used are warned
+null in ``--json``. ``--channel 93+94`` (or ``93,94``) averages channels
+and reports the spread between them. Data-quality flags of the channels used are warned
 about on stderr and listed in the JSON's ``warnings``.
 """
 
@@ -63,6 +63,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
                        description="Condition one acceleration channel (bias, filter, "
                        "sign, contact) and compute its crash pulse metrics.")
     add_test_options(p)
+    for action in p._actions:  # the one command where a comma list also averages
+        if action.dest == "channel":
+            action.help = ("channel number, code or name (CSV: header or 1-based signal "
+                           "index); N+N (or N,N) averages channels and reports the spread")
     p.add_argument("--filter", default="auto", metavar="NAME",
                    help="auto (default: the SAE J211-1 class of the channel's kind: CFC 60 "
                    "vehicle structure, 180 chest, 600 engine, 1000 head and pelvis), none, "

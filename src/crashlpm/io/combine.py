@@ -38,8 +38,10 @@ class AveragedChannel:
         The channels averaged.
     spread : dict
         ``max_abs_diff_g`` (largest difference of any channel from the
-        mean, raw signals, g), ``rms_diff_g`` and ``t_span_s`` (the common
-        span averaged over).
+        mean, raw signals, g), ``rms_diff_g`` (rms difference of the channels
+        from the mean, g), ``rms_between_g`` (rms difference between the
+        channels, every pair: for two channels the rms of ``a - b``, g) and
+        ``t_span_s`` (the common span averaged over).
     """
 
     test: CrashTest
@@ -55,7 +57,8 @@ def average_channels(test: CrashTest, keys) -> AveragedChannel:
     ----------
     test : CrashTest
     keys : sequence of int or str
-        At least two channels (numbers, codes or names).
+        At least two channels (numbers, codes or names; ``crashlpm`` spells
+        them ``93+94``, or ``93,94`` in ``metrics``).
 
     Raises
     ------
@@ -88,9 +91,12 @@ def average_channels(test: CrashTest, keys) -> AveragedChannel:
     diff = stack - mean
     scale = G if infos[0].quantity == "acceleration" else 1.0
     unit = "g" if scale == G else infos[0].unit
+    # every pair's difference (for two channels: a - b), the spread between the sensors
+    pairs = [stack[i] - stack[j] for i in range(len(chans)) for j in range(i + 1, len(chans))]
     spread = {
         f"max_abs_diff_{unit}": float(np.abs(diff).max() / scale),
         f"rms_diff_{unit}": float(np.sqrt(np.mean(diff ** 2)) / scale),
+        f"rms_between_{unit}": float(np.sqrt(np.mean(np.square(pairs))) / scale),
         "t_span_s": [float(t[0]), float(t[-1])],
     }
     number = max(c.number for c in test.channels) + 1
