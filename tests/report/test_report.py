@@ -13,15 +13,6 @@ import pytest
 from crashlpm.cli.main import main
 
 
-@pytest.fixture(scope="module")
-def demo_fit(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fit")
-    path = folder / "fit.json"
-    assert main(["fit", "embedded:demo", "--channel", "1", "--model", "kelvin-piecewise",
-                 "--out", str(path), "--quiet"]) == 0
-    return path
-
-
 def test_report_has_every_section(demo_fit, tmp_path, capsys):
     out = tmp_path / "r" / "report.html"
     code = main(["report", str(demo_fit), "--out", str(out), "--figures", str(tmp_path / "figs")])

@@ -17,7 +17,7 @@ from typing import Any
 from . import figures as F
 from .fit_report import FitReport, _svg, page, provenance, summary
 from .fitdata import FitData, prepare_fit_data
-from .style import FIT_COLOURS, PALETTE
+from .style import FIT_COLOURS, PALETTE, si_text
 from .tables import metrics_table, num, parameters_table, plain, sweep_table
 
 __all__ = ["build_compare_report", "fit_labels"]
@@ -97,7 +97,7 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
                               fixed=[set((d.fit.get("space") or {}).get("fixed", {}))
                                      for d in data])
     sweep = sweep_table([], groups=[(lab, d.sweep["rows"]) for d, lab in zip(data, labels)])
-    warn = "".join(f"<li>{e(lab)}: {e(w)}</li>" for d, lab in zip(data, labels)
+    warn = "".join(f"<li>{e(lab)}: {e(si_text(w))}</li>" for d, lab in zip(data, labels)
                    for w in d.sweep.get("warnings", []))
     provs = [provenance(d) for d in data]
     keys = list(dict.fromkeys(k for p in provs for k in p))
@@ -105,7 +105,7 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
     pv = "".join(f"<tr><th>{e(str(k))}</th>"
                  + "".join(f"<td class=l>{e(plain(p.get(k, '')))}</td>" for p in provs)
                  + "</tr>" for k in keys)
-    note = "".join(f"<p class=note>{e(n)}</p>" for n in notes)
+    note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in notes)
     return f"""<h2>Fits compared</h2>
 <table id=fits><tr><th>fit</th><th>summary</th><th>file</th><th>ISO 18571 overall</th></tr>
 {fits}</table>

@@ -166,12 +166,14 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]) if curves else []
     fin = np.isfinite(asi_all)
     top = max(2.0, float(np.nanmax(asi_all[fin])) * 1.15) if np.any(fin) else 2.0
-    x1 = max(float(np.max(c["speed_mps"])) for c in curves) if curves else 1.0
+    from matplotlib.transforms import blended_transform_factory
+
+    at_right = blended_transform_factory(a2.transAxes, a2.transData)
     for lo, hi, code, col in ASI_BANDS:
         if lo < top:
             a2.axhspan(lo, min(hi, top), color=col, zorder=0)
-            a2.text(x1, (lo + min(hi, top)) / 2, f"ASI class {asi_class_label(code)} ",
-                    fontsize=7, va="center", ha="right", zorder=1)
+            a2.text(0.99, (lo + min(hi, top)) / 2, f"ASI class {asi_class_label(code)}",
+                    transform=at_right, fontsize=7, va="center", ha="right", zorder=1)
     marked: list = []
     for c in curves:
         sp = np.asarray(c["speed_mps"], float)
@@ -199,6 +201,13 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
         ax.set_xlabel("impact speed (m/s)")
         ax.grid(alpha=0.3)
         _legend(ax)
+    speeds = np.concatenate([np.asarray(c["speed_mps"], float) for c in curves]) if curves \
+        else np.zeros(1)
+    lo, hi = float(speeds.min()), float(speeds.max())
+    pad = 0.05 * (hi - lo) if hi > lo else 0.5
+    for ax in (a1, a2):  # every row on the axis, a diverged one (no value) too
+        x0, x1 = ax.get_xlim()
+        ax.set_xlim(min(x0, lo - pad), max(x1, hi + pad))
     a1.set_ylabel("max dynamic crush Cm (m)")
     a2.set_ylim(0, top)
     a2.set_ylabel("ASI (EN 1317), -")

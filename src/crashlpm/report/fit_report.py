@@ -21,7 +21,7 @@ from typing import Any
 from .. import __version__
 from . import figures as F
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
-from .style import PALETTE, UNITS_LINE, speed_text
+from .style import PALETTE, UNITS_LINE, si_text, speed_text
 from .tables import metrics_table, parameters_table, plain, sweep_table
 from .two_body import two_body_sections
 
@@ -201,10 +201,10 @@ def _page(d: FitData, figs) -> str:
     e = html.escape
     fit, sweep = d.fit, d.sweep
     fixed = set((fit.get("space") or {}).get("fixed", {}))
-    warn = "".join(f"<li>{e(w)}</li>" for w in sweep.get("warnings", []))
+    warn = "".join(f"<li>{e(si_text(w))}</li>" for w in sweep.get("warnings", []))
     pv = "".join(f"<tr><th>{e(str(k))}</th><td class=l>{e(plain(v))}</td></tr>"
                  for k, v in provenance(d).items())
-    note = "".join(f"<p class=note>{e(n)}</p>" for n in d.notes)
+    note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in d.notes)
     title = (fit.get("provenance") or {}).get("title") or fit.get("model")
     svg = {k: _svg(f) for k, f in figs.items()}
     char = (f"<h2>Stiffness and damping characteristics</h2>{svg['characteristics']}"

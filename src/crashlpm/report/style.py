@@ -9,13 +9,14 @@ m/s, the km/h the user typed beside it in parentheses.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from typing import Any
 
 from ..units import G
 
 __all__ = ["OKABE_ITO", "PALETTE", "FIT_COLOURS", "SPEED_COLOURS", "UNITS_LINE",
-           "asi_class_label", "speed_text", "excluded_reason", "EXCLUDED_LABEL"]
+           "asi_class_label", "speed_text", "excluded_reason", "EXCLUDED_LABEL", "si_text"]
 
 #: the colour-blind-safe palette of Okabe and Ito (2008): black, orange, sky blue,
 #: bluish green, yellow, blue, vermillion, reddish purple
@@ -82,3 +83,22 @@ def excluded_reason(row: Mapping[str, Any]) -> str:
     if f.get("implausible"):
         out += [w for w in warns if w.startswith("implausible:")] or ["implausible run"]
     return "; ".join(out)
+
+
+#: speeds in km/h in a text: one number, a comma list or a range ("64, 72 km/h",
+#: "54.32-57.68 km/h")
+_KMH = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?(?:(?:, |-)\d+(?:\.\d+)?)*) km/h")
+
+
+def si_text(text: str) -> str:
+    """A warning of the prediction layer in the report's units: every speed in km/h
+    becomes m/s with the km/h beside it (``"64, 72 km/h"`` -> ``"17.78, 20 m/s (64,
+    72 km/h)"``); a km/h already beside an m/s value is left as it is."""
+    def conv(m: re.Match) -> str:
+        if m.string[:m.start()].endswith("m/s ("):
+            return m.group(0)
+        parts = re.split(r"(, |-)", m.group(1))
+        si = "".join(f"{float(p) / 3.6:.4g}" if i % 2 == 0 else p for i, p in enumerate(parts))
+        return f"{si} m/s ({m.group(1)} km/h)"
+
+    return _KMH.sub(conv, str(text))

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .style import asi_class_label, excluded_reason
+from .style import asi_class_label, excluded_reason, si_text
 
 __all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS"]
 
@@ -91,7 +91,7 @@ def sweep_rows(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
         why = excluded_reason(r)
         cls = " class=unphysical" if why else ""
         mark = (f"<b>{html.escape('unphysical, excluded from the curves')}</b>: "
-                f"{html.escape(why)}") if why else ""
+                f"{html.escape(si_text(why))}") if why else ""
         if r.get("calibration_point"):
             mark = "calibration test" + ("; " + mark if mark else "")
         cells = [f"<td class=l>{html.escape(fit_label)}</td>"] if fit_label is not None else []

@@ -1,0 +1,44 @@
+"""Fit files the report tests draw: a real short fit of the embedded demo, and
+hand-written ones whose predictions hold rows that are not predictions."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from crashlpm.cli.main import main
+
+#: Munyazikwiye et al. 2018, Table 1, "LPM calibrated to FEM": under the linear rule its
+#: damping line falls below zero above 60.5 km/h, so 64 and 72 km/h are clamped
+FEM_TABLE1 = {"k1": 25718.0, "k2": 31444.0, "k3": 45476.0, "k4": 467830.0, "x1": 0.2448,
+              "x2": 0.2923, "x3": 0.7180, "c1": 80827.0, "c2": 7775.0, "c3": 38812.0,
+              "c4": 5703.0, "v1": 4.7855, "v2": 8.2880, "v3": 56.0 / 3.6}
+
+
+@pytest.fixture(scope="session")
+def demo_fit(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fit")
+    path = folder / "fit.json"
+    assert main(["fit", "embedded:demo", "--channel", "1", "--model", "kelvin-piecewise",
+                 "--out", str(path), "--quiet"]) == 0
+    return path
+
+
+@pytest.fixture(scope="session")
+def fem_fit(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fem") / "fem.json"
+    path.write_text(json.dumps({
+        "model": "kelvin-piecewise", "model_options": {"contact": "bilateral"},
+        "parameters": FEM_TABLE1, "mass_kg": 1739.0, "speed_kmh": 56.0,
+        "scheme": "euler-seed"}))
+    return path
+
+
+@pytest.fixture(scope="session")
+def soft_fit(tmp_path_factory):
+    """A soft spring: at 90 km/h the structure does not stop the car (diverged)."""
+    path = tmp_path_factory.mktemp("soft") / "soft.json"
+    path.write_text(json.dumps({"model": "kelvin-linear", "parameters": {"k": 5e4, "c": 2e3},
+                                "mass_kg": 1500, "speed_kmh": 40}))
+    return path
