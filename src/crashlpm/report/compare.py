@@ -89,8 +89,8 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
         for d, lab, col in zip(data, labels, colours))
     cols = [("test", data[0].fit.get("metrics_test") or {})] if shared else []
     for d, lab in zip(data, labels):
-        if not shared:
-            cols.append((f"{lab}: test", d.fit.get("metrics_test") or {}))
+        if not shared and d.fit.get("metrics_test"):  # a hand-written fit has no test
+            cols.append((f"{lab}: test", d.fit["metrics_test"]))
         cols.append((f"{lab}: model", d.fit.get("metrics_model") or {}))
     params = parameters_table([d.model for d in data],
                               [(lab, d.params) for d, lab in zip(data, labels)],
