@@ -31,7 +31,7 @@ import numpy as np
 from .rules import LineEnd, piecewise_elements
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
-           "crush_coordinate", "group_warnings", "plausibility_warnings",
+           "crush_coordinate", "group_warnings", "plausibility_warnings", "element_rates",
            "ELEMENT_SPEED_FACTOR"]
 
 #: an element's rate beyond this many times the closing speed is implausible
@@ -111,6 +111,21 @@ def element_motion(model, res) -> dict[str, tuple[np.ndarray, np.ndarray]]:
             u, w = u[on], w[on]
         out[prefix] = (u, w)
     return out
+
+
+def element_rates(model, res, motion=None) -> dict[str, float]:
+    """``{prefix: largest |rate|, m/s}`` of each element during a run: each car's own
+    crush rate for two vehicles (whatever their elements), else the piecewise
+    elements' rates of :func:`element_motion`."""
+    if model.name == "two-vehicle":
+        out = {}
+        for prefix, body in zip(("b", "t"), res.bodies):
+            u = np.asarray(body.extra["crush_m"], float)
+            if u.size > 1:
+                out[prefix] = float(np.max(np.abs(np.gradient(u, res.dt_s))))
+        return out
+    motion = element_motion(model, res) if motion is None else motion
+    return {p: float(np.max(np.abs(w))) for p, (_u, w) in motion.items() if w.size}
 
 
 def range_warnings(speed_kmh: float, mass_kg: float, crange: dict, *,

@@ -21,6 +21,7 @@ from .guards import (
     clamp_warnings,
     crush_coordinate,
     element_motion,
+    element_rates,
     group_warnings,
     line_warnings,
     plausibility_warnings,
@@ -127,8 +128,7 @@ def _run_checks(run: _Run, res, closing_mps: float = math.nan):
                             element_motion(run.engine, res), run.ends, rule)
         warn += cw or [clamped]
     metrics, metrics2 = _row_metrics(res)
-    rates = {p: float(np.max(np.abs(w))) for p, (_u, w) in motion.items() if w.size}
-    warn += plausibility_warnings(metrics, closing_mps, rates)
+    warn += plausibility_warnings(metrics, closing_mps, element_rates(run.model, res, motion))
     crush = crush_coordinate(run.model, res)
     i_max = int(np.argmax(crush))
     if i_max == crush.size - 1:
