@@ -4,6 +4,7 @@ and a real headless browser rendering it."""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 
@@ -11,6 +12,7 @@ import numpy as np
 import pytest
 
 from crashlpm.cli.main import main
+from crashlpm.report.style import EXCLUDED_LABEL, FIT_COLOURS, PALETTE
 
 
 def test_report_has_every_section(demo_fit, tmp_path, capsys):
@@ -69,18 +71,34 @@ def _chromium():
     pytest.skip("no Chromium on this machine (.ci/run installs Debian's chromium)")
 
 
+def _headless(browser, page, tmp_path, *what, height=2400):
+    return subprocess.run(
+        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
+         "--v=0", f"--window-size=1300,{height}", *what, page.as_uri()],
+        capture_output=True, text=True, timeout=120)
+
+
+def _pixels_near(img, colour: str, tol: int = 24) -> int:
+    rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+    px = (img[..., :3] * 255).astype(int)
+    return int((np.abs(px - rgb) <= tol).all(axis=2).sum())
+
+
+def _stroke(dom: str, gid: str) -> str:
+    m = re.search(rf'<g id="{gid}">\s*<path [^>]*?stroke: (#[0-9a-f]{{6}})', dom)
+    assert m, gid
+    return m.group(1)
+
+
 @pytest.mark.slow
 def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
     browser = _chromium()
     out = tmp_path / "report.html"
     assert main(["report", str(demo_fit), "--out", str(out)]) == 0
     shot = tmp_path / "shot.png"
-    proc = subprocess.run(
-        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-         "--no-first-run", "--disable-background-networking", "--disable-component-update",
-         "--disable-sync", f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr",
-         "--v=0", "--window-size=1300,2400", f"--screenshot={shot}", out.as_uri()],
-        capture_output=True, text=True, timeout=120)
+    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}")
     assert shot.exists(), proc.stderr[-2000:]
     console = [ln for ln in proc.stderr.splitlines() if "CONSOLE" in ln]
     assert not console, console
@@ -92,3 +110,53 @@ def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
     non_white = (img < 0.95).any(axis=2).mean()
     assert non_white > 0.05
     assert np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0).shape[0] > 100
+    # test and model drawn in their own colours, both on the screen
+    assert _pixels_near(img, PALETTE["model"]) > 200
+    assert _pixels_near(img, PALETTE["prediction"]) > 200
+    # the page as the browser built it: the units line, a legend in every figure with
+    # several lines, test and model apart, the calibration speed named
+    dom = _headless(browser, out, tmp_path, "--dump-dom").stdout
+    units = re.search(r'<p class="units" id="units">(.*?)</p>', dom, flags=re.S)
+    assert units and units.group(1).startswith("Units: SI") and dom.count("Units: SI") == 1
+    assert dom.index('id="units"') < dom.index("<h2>")
+    svgs = re.findall(r"<svg.*?</svg>", dom, flags=re.S)
+    assert len(svgs) == 6
+    assert sum('id="legend_' in s for s in svgs) == 5     # all but the optimizer history
+    test_c, model_c = _stroke(dom, "test-line"), _stroke(dom, "model-line")
+    assert test_c == PALETTE["test"].lower() and model_c == PALETTE["model"].lower()
+    assert test_c != model_c
+    assert "calibration speed 15.56 m/s (56 km/h)" in dom
+    assert _stroke(dom, "calibration-line") == PALETTE["calibration"].lower()
+    for axis in ("velocity (m/s)", "time from contact (s)", "impact speed (m/s)"):
+        assert axis in dom
+
+
+@pytest.mark.slow
+def test_comparison_report_renders_both_fits_and_the_unphysical_rows(demo_fit, fem_fit,
+                                                                     tmp_path):
+    browser = _chromium()
+    out = tmp_path / "compare.html"
+    assert main(["report", str(demo_fit), str(fem_fit), "-o", str(out),
+                 "--extrapolation", "linear"]) == 0
+    shot = tmp_path / "compare.png"
+    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}", height=3000)
+    assert shot.exists(), proc.stderr[-2000:]
+    from matplotlib.image import imread
+
+    img = imread(shot)
+    for colour in FIT_COLOURS[:2]:      # each fit in its own colour, on the screen
+        assert _pixels_near(img, colour) > 200, colour
+    dom = _headless(browser, out, tmp_path, "--dump-dom").stdout
+    assert dom.count("Units: SI") == 1
+    fits = re.search(r'<table id="fits">(.*?)</table>', dom, flags=re.S).group(1)
+    assert fits.count("<tr>") == 3      # heading and two fits
+    for label in ("fit: model", "fem: model"):
+        assert label in dom
+    assert "calibration speed 15.56 m/s (56 km/h)" in dom   # both fits: one speed, one line
+    # fem's 64 and 72 km/h are clamped under the linear rule: crosses and marked rows
+    assert 'id="unphysical-marker"' in dom and EXCLUDED_LABEL in dom
+    rows = re.findall(r'<tr class="unphysical">(.*?)</tr>', dom, flags=re.S)
+    assert len(rows) == 2 and all("<td class=\"l\">fem</td>" in r and "clamped at zero" in r
+                                  for r in rows)
+    svgs = re.findall(r"<svg.*?</svg>", dom, flags=re.S)
+    assert len(svgs) == 4 and all('id="legend_' in s for s in svgs)
