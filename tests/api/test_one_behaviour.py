@@ -67,12 +67,12 @@ def test_the_report_draws_the_lines_the_model_runs(demo_fit):
         for ax, line in ((k_ax, "stiffness"), (c_ax, "damping")):
             u, y = (np.asarray(a) for a in ax.lines[0].get_data())
             run = line_values(model, p, u, line=line, rule=DEFAULT_EXTRAPOLATION)
-            assert np.allclose(y * 1e3, run, rtol=1e-12, atol=0)
+            assert np.allclose(y, run, rtol=1e-12, atol=0)   # N/m and N*s/m, as the table
             end = next(e for e in line_ends(model, p) if e.line == line and e.prefix == "")
             beyond = u > end.end
             assert beyond.any()
             # linear-floor: beyond the end never below the end value
-            assert np.all(y[beyond] * 1e3 >= end.value * (1 - 1e-12))
+            assert np.all(y[beyond] >= end.value * (1 - 1e-12))
     finally:
         rep.close()
     assert rep.prediction["extrapolation"] == DEFAULT_EXTRAPOLATION

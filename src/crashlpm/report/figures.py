@@ -79,9 +79,9 @@ def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
     Test in :data:`PALETTE`'s test colours, model in its model colours.
     """
     tc, mc = (PALETTE["test"], PALETTE["test2"]), (PALETTE["model"], PALETTE["model2"])
-    series = [(f"{labels[0]}: {name}", t, a, v, x, tc[min(i, 1)], "test")
+    series = [(f"{labels[0]} {name}", t, a, v, x, tc[min(i, 1)], "test")
               for i, (name, t, a, v, x) in enumerate(test or [])]
-    series += [(f"{labels[1]}: {name}", t, a, v, x, mc[min(i, 1)], "model")
+    series += [(f"{labels[1]} {name}", t, a, v, x, mc[min(i, 1)], "model")
                for i, (name, t, a, v, x) in enumerate(bodies)]
     return curves_figure(series, band=band)
 
