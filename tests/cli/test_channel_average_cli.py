@@ -92,3 +92,23 @@ def test_fit_of_an_average_records_and_prints_the_spread(v10146, capsys, tmp_pat
     cm = fit["metrics_test"]["max_crush_m"]
     assert min(avg["max_crush_m"]) - 1e-3 <= cm <= max(avg["max_crush_m"]) + 1e-3
     assert f"{avg['max_crush_m'][0]:.4g}, {avg['max_crush_m'][1]:.4g} m" in text
+
+
+@pytest.mark.data
+def test_data_checks_read_an_average_in_the_per_test_list(v10146):
+    from crashlpm.cli.data_checks import check_fit_channels
+
+    def args(channel, n):
+        return argparse.Namespace(path=[str(v10146)] * n, channel=channel, channel2=None,
+                                  unit=None, mass_kg=None, speed_kmh=None, filter="cfc60",
+                                  window=None)
+
+    import io
+
+    # test 1 the clean average 93+94, test 2 the truncated engine channel 96
+    warned = check_fit_channels(args(["93+94", "96"], 2), stream=io.StringIO())
+    assert len(warned) == 1 and "channel 96" in warned[0] and "truncated" in warned[0]
+    # every channel of an average is checked
+    warned = check_fit_channels(args("93+96", 1), stream=io.StringIO())
+    assert len(warned) == 1 and "channel 96" in warned[0]
+    assert check_fit_channels(args("93+94", 1), stream=io.StringIO()) == []
