@@ -147,7 +147,8 @@ _STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1250px; color: #222; }
 table { border-collapse: collapse; margin: 0.8em 0; }
 th, td { border: 1px solid #ccc; padding: 3px 9px; text-align: right; }
-td.l { text-align: left; } tr th:first-child { text-align: left; }
+td.l, th.l { text-align: left; } tr th:first-child { text-align: left; }
+table.sweep td { white-space: nowrap; } table.sweep td:last-child { white-space: normal; }
 tr.unphysical td { background: #f5e3ee; color: #6b2350; }
 svg { max-width: 100%; height: auto; }
 .note { color: #8a4b00; } .prov { color: #555; font-size: 90%; }
