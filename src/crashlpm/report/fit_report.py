@@ -156,6 +156,10 @@ svg { max-width: 100%; height: auto; }
 """
 
 
+_BAND_TEXT = ("Shaded: the band over the fit's ensemble (parameter sets that match the test "
+              "as well as the best one within the likelihood-ratio threshold). ")
+
+
 def page(title: str, body: str) -> str:
     """A whole report page: the units line first, then ``body``."""
     stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -222,8 +226,7 @@ def _page(d: FitData, figs) -> str:
 {char}
 <h2>Prediction at other speeds ({e(sweep.get('extrapolation', ''))} extrapolation)</h2>
 {svg['sweep']}
-<p>Shaded: the band over the fit's ensemble (parameter sets that match the test as well
-as the best one within the likelihood-ratio threshold). Predicted pulses:</p>
+<p>{_BAND_TEXT if d.pred.member_batches else ""}Predicted pulses:</p>
 {svg['pulses']}
 {sweep_table(sweep["rows"])}
 {'<ul class=note>' + warn + '</ul>' if warn else ''}
