@@ -75,8 +75,10 @@ from .checks import (
     scheme_code,
     time_grid,
 )
+from .objective import ObjectiveEvaluator, Reference
 from .params import ParameterSpec, parameter_dict, parameter_matrix, parameter_vector
 from .results import BatchResult, ObjectiveTerms, SimulationResult
+from .runspec import DEFAULT_CRUSH_LIMIT, DEFAULT_SCHEME
 from .stability import StepLimit, stable_step
 
 __all__ = [
@@ -93,11 +95,8 @@ __all__ = [
     "STEP_CHECKS",
 ]
 
-DEFAULT_SCHEME = "verlet"
 #: contact rules of the barrier element
 CONTACTS = ("compression", "bilateral")
-#: crush beyond which a run counts as diverged, m (a car front is ~1 m deep)
-DEFAULT_CRUSH_LIMIT = 3.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -386,6 +385,3 @@ class Model:
         with np.errstate(invalid="ignore", over="ignore"):
             return (last[1] / v0) ** 2
 
-
-# Reference and ObjectiveEvaluator live in .objective; importable from here as well.
-from .objective import ObjectiveEvaluator, Reference  # noqa: E402

@@ -9,16 +9,13 @@ per-sample weights (the window); :class:`ObjectiveEvaluator` is built by
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
-from .base import _check_limit, scheme_code, time_grid
+from .checks import _check_limit, scheme_code, time_grid
 from .results import ObjectiveTerms
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .base import Model
 
 __all__ = ["Reference", "ObjectiveEvaluator", "TERMS"]
 
@@ -122,7 +119,7 @@ class ObjectiveEvaluator:
     are scalars (or arrays matching every population's ``n_sets``).
     """
 
-    def __init__(self, model: Model, reference: Reference, *, mass_kg, speed_mps,
+    def __init__(self, model: Any, reference: Reference, *, mass_kg, speed_mps,
                  mass2_kg, speed2_mps, scheme, extrapolation, crush_limit_m, terms) -> None:
         if not isinstance(reference, Reference):
             raise InputError("reference must be a crashlpm.models.Reference")

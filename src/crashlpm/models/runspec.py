@@ -17,9 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from .base import DEFAULT_CRUSH_LIMIT, DEFAULT_SCHEME
+__all__ = ["RunSpec", "DEFAULT_SCHEME", "DEFAULT_CRUSH_LIMIT"]
 
-__all__ = ["RunSpec"]
+#: integration scheme of a run unless told (see crashlpm.models.base for why)
+DEFAULT_SCHEME = "verlet"
+#: crush beyond which a run counts as diverged, m (a car front is ~1 m deep)
+DEFAULT_CRUSH_LIMIT = 3.0
 
 
 @dataclass(frozen=True)
