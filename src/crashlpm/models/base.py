@@ -57,32 +57,30 @@ The step is the reference's sample step (``objective``) or ``dt`` (default
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
-from ..errors import InputError, ParameterError
-from .checks import (
-    DEFAULT_DT,
-    DEFAULT_DURATION,
-    SCHEMES,
-    STEP_CHECKS,
-    _check_limit,
-    _check_step_mode,
-    _per_set,
-    scheme_code,
-    time_grid,
-)
+from ..errors import ParameterError
+from . import engine
+from .checks import DEFAULT_DT, DEFAULT_DURATION, SCHEMES, STEP_CHECKS, time_grid
+from .engine import Prepared
 from .objective import ObjectiveEvaluator, Reference
 from .params import ParameterSpec, parameter_dict, parameter_matrix, parameter_vector
 from .results import BatchResult, ObjectiveTerms, SimulationResult
-from .runspec import DEFAULT_CRUSH_LIMIT, DEFAULT_SCHEME
-from .stability import StepLimit, stable_step
+from .runspec import (
+    DEFAULT_CRUSH_LIMIT,
+    DEFAULT_SCHEME,
+    STEP_LIMIT_FIELDS,
+    RunSpec,
+    as_run_spec,
+)
+from .stability import StepLimit
 
 __all__ = [
     "Model",
+    "Prepared",
+    "RunSpec",
     "Reference",
     "ObjectiveEvaluator",
     "SCHEMES",
@@ -97,16 +95,6 @@ __all__ = [
 
 #: contact rules of the barrier element
 CONTACTS = ("compression", "bilateral")
-
-
-@dataclass(frozen=True, eq=False)
-class Prepared:
-    """Kernel inputs of a population (model specific ``args``)."""
-
-    n_sets: int
-    masses: np.ndarray   # (n_sets, n_bodies), kg
-    speeds: np.ndarray   # (n_sets, n_bodies), m/s
-    args: dict
 
 
 class Model:
@@ -160,34 +148,31 @@ class Model:
                 "parameters": [s.to_dict() for s in self.specs]}
 
     # -- runs -------------------------------------------------------------------------
-    def simulate(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
-                 time=None, dt=None, duration=None, scheme: str = DEFAULT_SCHEME,
-                 extrapolation: str = "linear",
-                 crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
-                 step_check: str = "error") -> SimulationResult:
+    # Every run method takes one RunSpec (``run``) or, the keyword form, its
+    # fields as keywords: ``mass_kg``, ``speed_mps``, ``mass2_kg``,
+    # ``speed2_mps``, ``time``, ``dt``, ``duration``, ``scheme``,
+    # ``extrapolation``, ``crush_limit_m`` (see :class:`RunSpec`).
+    def simulate(self, params, run: RunSpec | None = None, *, step_check: str = "error",
+                 **keywords) -> SimulationResult:
         """One run (a batch of one). See :meth:`simulate_batch`; here ``step_check``
         defaults to ``"error"``: a step beyond the stability limit raises
         :class:`~crashlpm.errors.ParameterError` naming ``dt``, the limit and
         the parameter behind it."""
+        spec = as_run_spec(run, keywords, method="simulate")
         P = self.matrix(params)
         if P.shape[0] != 1:
             raise ParameterError(f"simulate takes one parameter set, got {P.shape[0]}")
-        return self.simulate_batch(
-            P, mass_kg=mass_kg, speed_mps=speed_mps, mass2_kg=mass2_kg,
-            speed2_mps=speed2_mps, time=time, dt=dt, duration=duration, scheme=scheme,
-            extrapolation=extrapolation, crush_limit_m=crush_limit_m,
-            step_check=step_check).result(0)
+        return engine.run_batch(self, P, spec, step_check=step_check).result(0)
 
-    def simulate_batch(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
-                       time=None, dt=None, duration=None, scheme: str = DEFAULT_SCHEME,
-                       extrapolation: str = "linear",
-                       crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
-                       step_check: str = "flag") -> BatchResult:
+    def simulate_batch(self, params, run: RunSpec | None = None, *, step_check: str = "flag",
+                       **keywords) -> BatchResult:
         """Full responses of a population.
 
         Parameters
         ----------
         params : array_like (n_sets, n_params), mapping or list of mappings
+        run : RunSpec, optional
+            The run; or its fields as keywords:
         mass_kg, speed_mps : float or array (n_sets,)
             Mass (kg) and impact speed (m/s) of the first body.
         mass2_kg, speed2_mps : float or array, optional
@@ -216,36 +201,10 @@ class Model:
         InputError
             for a non-positive or non-finite mass, speed, step or duration.
         """
-        code = scheme_code(scheme)
-        _check_step_mode(step_check)
-        _check_limit(crush_limit_m)
-        dtv, n = time_grid(time=time, dt=dt, duration=duration)
-        P = self.matrix(params)
-        prep = self._prepare_all(P, mass_kg, speed_mps, mass2_kg, speed2_mps, extrapolation)
-        nb = len(self.body_names)
-        ref = np.zeros((nb, 3, n))
-        wts = np.zeros((nb, n))
-        out, terms, track = self._kernel(prep, ref, wts, code, dtv, n, True, 4)
-        t = np.arange(n) * dtv
-        x, v, a, f, extra = self._responses(prep, out, t)
-        last = out[:, -1]
-        flags = self._flags(last, terms, track, crush_limit_m, self._energy_ratio(prep, last))
-        after = self._step_limit(prep, dtv, scheme, (last, track), crush_limit_m, P)
-        if step_check == "error" and after.unstable.any():
-            j = int(np.argmax(after.unstable))
-            raise ParameterError(after.message(j, single=P.shape[0] == 1))
-        flags["diverged"] = flags["diverged"] | after.unstable
-        return BatchResult(
-            model=self.name, options=self.options(), parameter_names=self.parameter_names,
-            parameters=P, body_names=self.body_names, masses_kg=prep.masses,
-            speeds_mps=prep.speeds, t=t, x=x, v=v, a=a, force=f, extra=extra,
-            scheme=scheme, dt_s=dtv, extrapolation=extrapolation, **flags,
-            unstable=after.unstable, step_limit_s=after.limit_s)
+        spec = as_run_spec(run, keywords, method="simulate_batch")
+        return engine.run_batch(self, params, spec, step_check=step_check)
 
-    def step_limit(self, params, *, mass_kg, speed_mps, mass2_kg=None, speed2_mps=None,
-                   time=None, dt=None, scheme: str = DEFAULT_SCHEME,
-                   extrapolation: str = "linear",
-                   crush_limit_m: float = DEFAULT_CRUSH_LIMIT) -> StepLimit:
+    def step_limit(self, params, run: RunSpec | None = None, **keywords) -> StepLimit:
         """Largest stable step of each set, before running.
 
         The tangent stiffness and damping of every element over the expected
@@ -255,8 +214,8 @@ class Model:
         ``2 / (gamma + sqrt(omega^2 + gamma^2))`` of velocity Verlet (see
         :mod:`crashlpm.models.stability` for each scheme).
 
-        Parameters are those of :meth:`simulate_batch`; ``dt`` (or ``time``)
-        is the step checked (default 1e-4 s).
+        Parameters are those of :meth:`simulate_batch` but ``duration``;
+        ``dt`` (or ``time``) is the step checked (default 1e-4 s).
 
         Returns
         -------
@@ -264,97 +223,27 @@ class Model:
             ``limit_s``, ``omega_rad_s``, ``rate_1_s`` per set, ``unstable``
             and ``message(j)``.
         """
-        scheme_code(scheme)
-        _check_limit(crush_limit_m)
-        if time is not None:
-            dtv, _ = time_grid(time=time)
-        else:
-            dtv = DEFAULT_DT if dt is None else dt
-            if not (isinstance(dtv, (int, float)) and math.isfinite(dtv) and dtv > 0):
-                raise InputError(f"dt must be a positive number of seconds, got {dtv!r}")
-        P = self.matrix(params)
-        prep = self._prepare_all(P, mass_kg, speed_mps, mass2_kg, speed2_mps, extrapolation)
-        return self._step_limit(prep, float(dtv), scheme, None, crush_limit_m, P)
+        spec = as_run_spec(run, keywords, method="step_limit", allowed=STEP_LIMIT_FIELDS)
+        return engine.step_limit(self, params, spec)
 
-    def _step_limit(self, prep, dt: float, scheme: str, run, crush_limit_m: float,
-                    P=None) -> StepLimit:
-        """:class:`StepLimit` of a prepared population: ``run = None`` for the
-        expected range, or ``(last state, track)`` of a kernel call."""
-        w2, rate, parts = self._step_rates(prep, run, crush_limit_m)
-        omega = np.sqrt(w2)
-        return StepLimit(dt_s=float(dt), scheme=scheme, limit_s=stable_step(omega, rate, scheme),
-                         omega_rad_s=omega, rate_1_s=rate,
-                         basis="expected" if run is None else "run", parts_fn=parts,
-                         parameters=P)
-
-    def objective(self, params, reference: Reference, *, mass_kg, speed_mps, mass2_kg=None,
-                  speed2_mps=None, scheme: str = DEFAULT_SCHEME,
-                  extrapolation: str = "linear", crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
-                  terms: str = "all") -> ObjectiveTerms:
+    def objective(self, params, reference: Reference, run: RunSpec | None = None, *,
+                  terms: str = "all", **keywords) -> ObjectiveTerms:
         """Objective sums of a population against ``reference``, inside the kernel.
 
-        The step is the reference's sample step; no ``(n_sets, n_samples)``
-        array is made. ``terms="sae_a"`` computes only ``sum w|a_ref - a|``
+        The step is the reference's sample step (the run's ``time``, ``dt``
+        and ``duration`` play no part); no ``(n_sets, n_samples)`` array is
+        made. ``terms="sae_a"`` computes only ``sum w|a_ref - a|``
         (Munyazikwiye et al. 2018, Eq. 7; the other sums are then zero), ``"all"`` every sum
         of :class:`~crashlpm.models.results.ObjectiveTerms`. For repeated
         calls (calibration) use :meth:`evaluator`.
         """
-        return self.evaluator(
-            reference, mass_kg=mass_kg, speed_mps=speed_mps, mass2_kg=mass2_kg,
-            speed2_mps=speed2_mps, scheme=scheme, extrapolation=extrapolation,
-            crush_limit_m=crush_limit_m, terms=terms)(params)
+        return self.evaluator(reference, run, terms=terms, **keywords)(params)
 
-    def evaluator(self, reference: Reference, *, mass_kg, speed_mps, mass2_kg=None,
-                  speed2_mps=None, scheme: str = DEFAULT_SCHEME,
-                  extrapolation: str = "linear", crush_limit_m: float = DEFAULT_CRUSH_LIMIT,
-                  terms: str = "all") -> ObjectiveEvaluator:
+    def evaluator(self, reference: Reference, run: RunSpec | None = None, *,
+                  terms: str = "all", **keywords) -> ObjectiveEvaluator:
         """A callable ``P (n_sets, n_params) -> ObjectiveTerms`` with everything
         but the parameters checked and packed once (pymoo's population view)."""
-        return ObjectiveEvaluator(self, reference, mass_kg=mass_kg, speed_mps=speed_mps,
-                                  mass2_kg=mass2_kg, speed2_mps=speed2_mps, scheme=scheme,
-                                  extrapolation=extrapolation, crush_limit_m=crush_limit_m,
-                                  terms=terms)
-
-    # -- shared machinery -------------------------------------------------------------
-    def _prepare_all(self, P, mass_kg, speed_mps, mass2_kg, speed2_mps, extrapolation,
-                     cache: dict | None = None):
-        ns = P.shape[0]
-        if ns == 0:
-            raise ParameterError("empty parameter population")
-        if cache is not None and ns in cache:
-            return self._prepare(P, *cache[ns], extrapolation)
-        m1 = _per_set(mass_kg, ns, "mass_kg", mass=True)
-        v1 = _per_set(speed_mps, ns, "speed_mps", positive=self.second_speed is False)
-        if self.second_mass is None:
-            if mass2_kg is not None or speed2_mps is not None:
-                raise InputError(f"model {self.name!r} has one mass: mass2/speed2 do not apply")
-            m2 = v2 = None
-        else:
-            if mass2_kg is None:
-                raise InputError(f"model {self.name!r} needs mass2_kg ({self.second_mass})")
-            m2 = _per_set(mass2_kg, ns, "mass2_kg", mass=True)
-            if speed2_mps is not None and not self.second_speed:
-                raise InputError(f"model {self.name!r}: speed2 does not apply "
-                                 "(both bodies start at the impact speed)")
-            v2 = None if speed2_mps is None else _per_set(speed2_mps, ns, "speed2_mps",
-                                                         positive=False)
-        if cache is not None:
-            cache[ns] = (m1, v1, m2, v2)
-        return self._prepare(P, m1, v1, m2, v2, extrapolation)
-
-    @staticmethod
-    def _flags(last, terms, track, crush_limit_m, energy_ratio) -> dict:
-        _check_limit(crush_limit_m)
-        nonfinite = ~np.isfinite(last).all(axis=0) | ~np.isfinite(terms).all(axis=(0, 1))
-        nonfinite |= ~np.isfinite(track[0])
-        xmax = track[0].copy()
-        # a passive model cannot end with more kinetic energy than it started with
-        with np.errstate(invalid="ignore", over="ignore"):
-            gained = ~(energy_ratio <= 1.1)
-        diverged = nonfinite | (xmax > crush_limit_m) | gained
-        unphysical = track[1] < 0
-        return {"diverged": diverged, "nonfinite": nonfinite, "unphysical": unphysical,
-                "max_crush_m": xmax}
+        return ObjectiveEvaluator(self, reference, run, terms=terms, **keywords)
 
     # -- model hooks ------------------------------------------------------------------
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:

@@ -15,7 +15,9 @@ import numpy as np
 
 from ..errors import InputError
 from .checks import _check_limit, scheme_code, time_grid
+from .engine import objective_terms
 from .results import ObjectiveTerms
+from .runspec import EVALUATOR_FIELDS, RunSpec, as_run_spec
 
 __all__ = ["Reference", "ObjectiveEvaluator", "TERMS"]
 
@@ -113,46 +115,35 @@ TERMS = {"all": 4, "sae_a": 1}
 class ObjectiveEvaluator:
     """Objective of one model against one reference, for many populations.
 
-    Built by :meth:`Model.evaluator`; calling it with ``P (n_sets,
+    Built by :meth:`Model.evaluator` from a
+    :class:`~crashlpm.models.runspec.RunSpec` (or its keywords but the
+    step's: the step is the reference's); calling it with ``P (n_sets,
     n_params)`` runs the kernel once and returns
     :class:`~crashlpm.models.results.ObjectiveTerms`. Masses and speeds
     are scalars (or arrays matching every population's ``n_sets``).
     """
 
-    def __init__(self, model: Any, reference: Reference, *, mass_kg, speed_mps,
-                 mass2_kg, speed2_mps, scheme, extrapolation, crush_limit_m, terms) -> None:
+    def __init__(self, model: Any, reference: Reference, run: RunSpec | None = None, *,
+                 terms: str = "all", **keywords) -> None:
+        spec = as_run_spec(run, keywords, method="evaluator", allowed=EVALUATOR_FIELDS)
         if not isinstance(reference, Reference):
             raise InputError("reference must be a crashlpm.models.Reference")
         if terms not in TERMS:
             raise InputError(f"unknown terms {terms!r} (expected {', '.join(TERMS)})")
         self.model = model
         self.reference = reference
-        self.code = scheme_code(scheme)
-        self.scheme = scheme
-        self.extrapolation = extrapolation
-        self.crush_limit_m = _check_limit(crush_limit_m)
+        self.spec = spec
+        self.code = scheme_code(spec.scheme)
+        self.scheme = spec.scheme
+        self.extrapolation = spec.extrapolation
+        self.crush_limit_m = _check_limit(spec.crush_limit_m)
         self.nterm = TERMS[terms]
         self.ref, self.wts = reference.packed(len(model.body_names))
         self.weight_sum = self.wts.sum(axis=1)
-        self._masses = (mass_kg, speed_mps, mass2_kg, speed2_mps)
         self._cache: dict = {}
 
     def __call__(self, params) -> ObjectiveTerms:
-        m = self.model
-        P = m.matrix(params)
-        prep = m._prepare_all(P, *self._masses, self.extrapolation, cache=self._cache)
         dt, n = self.reference._grid
-        out, terms, track = m._kernel(prep, self.ref, self.wts, self.code, dt, n, False,
-                                      self.nterm)
-        last = out[:, 0]
-        flags = m._flags(last, terms, track, self.crush_limit_m, m._energy_ratio(prep, last))
-        unstable = m._step_limit(prep, dt, self.scheme, (last, track), self.crush_limit_m,
-                                 P).unstable
-        flags["diverged"] = flags["diverged"] | unstable
-        t4 = np.transpose(terms, (2, 0, 1)).copy()  # (n_sets, n_bodies, 4)
-        t4[flags["nonfinite"]] = np.inf
-        t4[~np.isfinite(t4)] = np.inf
-        return ObjectiveTerms(
-            sae_a=t4[:, :, 0], sse_x=t4[:, :, 1], sse_v=t4[:, :, 2], sse_a=t4[:, :, 3],
-            weight_sum=self.weight_sum, scheme=self.scheme, unstable=unstable,
-            permanent_set_m=m._permanent_set(prep, track), **flags)
+        return objective_terms(self.model, params, self.spec, self.ref, self.wts,
+                               self.weight_sum, code=self.code, dt=dt, n=n, nterm=self.nterm,
+                               cache=self._cache)

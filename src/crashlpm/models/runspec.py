@@ -17,7 +17,9 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-__all__ = ["RunSpec", "DEFAULT_SCHEME", "DEFAULT_CRUSH_LIMIT"]
+from ..errors import InputError
+
+__all__ = ["RunSpec", "DEFAULT_SCHEME", "DEFAULT_CRUSH_LIMIT", "RUN_FIELDS", "as_run_spec"]
 
 #: integration scheme of a run unless told (see crashlpm.models.base for why)
 DEFAULT_SCHEME = "verlet"
@@ -67,20 +69,59 @@ class RunSpec:
 
     def with_(self, **changes) -> RunSpec:
         """A copy with ``changes`` (unknown names are an error)."""
-        names = {f.name for f in fields(self)}
-        bad = sorted(set(changes) - names)
+        bad = sorted(set(changes) - set(RUN_FIELDS))
         if bad:
-            from ..errors import InputError
-
             raise InputError(f"RunSpec has no field {', '.join(bad)}")
         return replace(self, **changes)
 
     def simulate(self, model, params, *, step_check: str = "error"):
-        """``model.simulate(params, ...)`` with this run's keywords."""
-        return model.simulate(params, step_check=step_check, **self.run_kwargs())
+        """``model.simulate(params, self)``."""
+        return model.simulate(params, self, step_check=step_check)
 
     def simulate_batch(self, model, P, *, step_check: str = "flag"):
-        return model.simulate_batch(P, step_check=step_check, **self.run_kwargs())
+        """``model.simulate_batch(P, self)``."""
+        return model.simulate_batch(P, self, step_check=step_check)
 
     def evaluator(self, model, reference, *, terms: str = "all"):
-        return model.evaluator(reference, terms=terms, **self.evaluator_kwargs())
+        """``model.evaluator(reference, self)`` (the step is the reference's)."""
+        return model.evaluator(reference, self, terms=terms)
+
+
+#: the fields of a :class:`RunSpec`, in order
+RUN_FIELDS = tuple(f.name for f in fields(RunSpec))
+#: run keywords of the methods whose step is not the run's own: ``evaluator`` and
+#: ``objective`` (the reference's step), ``step_limit`` (a step, no length)
+EVALUATOR_FIELDS = tuple(f for f in RUN_FIELDS if f not in ("time", "dt", "duration"))
+STEP_LIMIT_FIELDS = tuple(f for f in RUN_FIELDS if f != "duration")
+
+
+def as_run_spec(run: RunSpec | None, keywords: dict[str, Any], *, method: str,
+                allowed: tuple[str, ...] = RUN_FIELDS) -> RunSpec:
+    """The run of a model method: ``run`` itself, or a :class:`RunSpec` of the run
+    keywords the method was called with (the keyword form of the public API).
+
+    Raises
+    ------
+    TypeError
+        for a keyword the method does not take, a required one left out, or
+        both a ``RunSpec`` and run keywords (as Python does for a signature).
+    InputError
+        when ``run`` is not a :class:`RunSpec`.
+    """
+    if run is not None:
+        if not isinstance(run, RunSpec):
+            raise InputError(f"{method}: run must be a crashlpm.models.RunSpec, "
+                             f"got {type(run).__name__}")
+        if keywords:
+            raise TypeError(f"{method}() takes a RunSpec or run keywords, not both "
+                            f"(got {', '.join(sorted(keywords))})")
+        return run
+    for key in keywords:
+        if key not in allowed:
+            raise TypeError(f"{method}() got an unexpected keyword argument {key!r} "
+                            f"(run keywords: {', '.join(allowed)})")
+    missing = [k for k in ("mass_kg", "speed_mps") if k not in keywords]
+    if missing:
+        raise TypeError(f"{method}() missing required keyword argument "
+                        f"{' and '.join(repr(k) for k in missing)}")
+    return RunSpec(**keywords)
