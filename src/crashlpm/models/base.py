@@ -65,6 +65,7 @@ from ..errors import ParameterError
 from . import engine
 from .checks import DEFAULT_DT, DEFAULT_DURATION, SCHEMES, STEP_CHECKS, time_grid
 from .engine import Prepared
+from .engine_sdof import CONTACTS
 from .objective import ObjectiveEvaluator, Reference
 from .params import ParameterSpec, parameter_dict, parameter_matrix, parameter_vector
 from .results import BatchResult, ObjectiveTerms, SimulationResult
@@ -93,8 +94,6 @@ __all__ = [
     "STEP_CHECKS",
 ]
 
-#: contact rules of the barrier element
-CONTACTS = ("compression", "bilateral")
 
 
 class Model:

@@ -44,10 +44,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError
-from .base import Model, Prepared
+from .base import Model
 from .elements import Element
-from .kelvin import KU_RATIO, contact_limits
-from .occupant import (
+from .engine import Prepared
+from .engine_chain import (
     chain_energy_ratio,
     chain_permanent_set,
     chain_prepared,
@@ -55,6 +55,7 @@ from .occupant import (
     chain_responses,
     run_chain,
 )
+from .engine_sdof import KU_RATIO, contact_limits
 from .params import ParameterSpec
 from .stability import R_CT, R_KMAX, R_KT
 

@@ -44,9 +44,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError, ParameterError
-from .base import Model, Prepared
+from .base import Model
 from .elements import ElementCoefficients
-from .kelvin import contact_limits, run_sdof
+from .engine import Prepared
+from .engine_sdof import contact_limits, run_sdof
 from .params import ParameterSpec
 
 __all__ = ["FrontStructureModel", "RATE_LAWS", "front_specs"]

@@ -44,78 +44,17 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError, ParameterError
-from .base import CONTACTS, Model, Prepared
-from .elements import Element, ElementCoefficients
-from .kernel_sdof import sdof_kernel
+from .base import Model
+from .elements import Element
+from .engine import Prepared
+from .engine_sdof import KU_RATIO, contact_limits, run_sdof
 from .params import ParameterSpec
 from .stability import R_CT, R_KMAX, R_KT, energy_reach, line_parts, sdof_rates, tangents
 
-__all__ = ["KelvinModel", "UNLOADING", "run_sdof", "contact_limits"]
+# run_sdof, contact_limits and KU_RATIO live in .engine_sdof (importable from here too)
+__all__ = ["KelvinModel", "UNLOADING", "run_sdof", "contact_limits", "KU_RATIO"]
 
 UNLOADING = (None, "plastic")
-
-KU_RATIO = ParameterSpec(
-    "ku_ratio", "1", 1.0, 50.0, 5.0,
-    "unloading stiffness / secant stiffness at maximum crush (>= 1)", "ratio",
-    positive=True)
-
-
-def contact_limits(contact: str) -> tuple[float, float]:
-    """``(gate, floor)`` of the kernels for a contact rule."""
-    if contact == "compression":
-        return 0.0, 0.0
-    if contact == "bilateral":
-        return -np.inf, -np.inf
-    raise InputError(f"unknown contact {contact!r} (expected {', '.join(CONTACTS)})")
-
-
-def _fused(a: ElementCoefficients) -> bool:
-    """Whether the element fits the kernel's fused path (see kernel_sdof)."""
-    lin = a.lin
-    return (a.hk.shape[0] <= 2 and not lin[2].any() and not lin[7].any()
-            and bool(np.isneginf(lin[3]).all() and np.isposinf(lin[4]).all()
-                     and np.isneginf(lin[8]).all() and np.isposinf(lin[9]).all()))
-
-
-def _pad2(a: ElementCoefficients) -> ElementCoefficients:
-    """Two hinge rows exactly (zero slope change at +inf adds nothing)."""
-    k = 2 - a.hk.shape[0]
-    if k == 0:
-        return a
-    ns = a.n_sets
-    z = np.zeros((k, ns))
-    inf = np.full((k, ns), np.inf)
-    c = np.ascontiguousarray
-    return ElementCoefficients(a.lin, c(np.vstack([a.hk, z])), c(np.vstack([a.hb, inf])),
-                               c(np.vstack([a.hc, z])), c(np.vstack([a.hw, inf])))
-
-
-def run_sdof(a: ElementCoefficients, body, maps, ref, wts, code: int, *, plastic: int,
-             gate: float, floor: float, dt: float, n: int, store: bool, nterm: int = 4,
-             fusable: bool | None = None):
-    """Call :func:`~crashlpm.models.kernel_sdof.sdof_kernel` with fresh output arrays.
-
-    The fused path is taken when the run allows it (elastic, at most two
-    hinges, no clamp, no cubic term, Euler or Verlet).
-    """
-    ns = a.n_sets
-    if fusable is None:
-        fusable = _fused(a)
-    fast = int(plastic == 0 and code != 2 and fusable)
-    if fast:
-        a = _pad2(a)
-    out = np.zeros((5, n if store else 1, ns))
-    terms = np.zeros((maps.shape[0], 4, ns))
-    track = np.zeros((3, ns))
-    track[1] = np.inf
-    c = np.ascontiguousarray
-    sdof_kernel(a.lin, a.hk, a.hb, a.hc, a.hw,
-                c(body, dtype=np.float64), c(maps, dtype=np.float64),
-                c(ref, dtype=np.float64), c(wts, dtype=np.float64),
-                int(code), int(plastic), fast, int(nterm), float(gate),
-                float(floor),
-                float(dt), int(n), int(bool(store)), out, terms, track)
-    return out, terms, track
 
 
 @dataclass(frozen=True)
