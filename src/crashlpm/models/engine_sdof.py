@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from .elements import ElementCoefficients
-from .kernel_sdof import sdof_kernel
+from .kernel_sdof import pack_sdof, sdof_kernel
 from .params import ParameterSpec
 
 __all__ = ["CONTACTS", "KU_RATIO", "contact_limits", "run_sdof"]
@@ -59,7 +59,8 @@ def _pad2(a: ElementCoefficients) -> ElementCoefficients:
 def run_sdof(a: ElementCoefficients, body, maps, ref, wts, code: int, *, plastic: int,
              gate: float, floor: float, dt: float, n: int, store: bool, nterm: int = 4,
              fusable: bool | None = None):
-    """Call :func:`~crashlpm.models.kernel_sdof.sdof_kernel` with fresh output arrays.
+    """Call :func:`~crashlpm.models.kernel_sdof.sdof_kernel` with fresh output arrays
+    (``body`` its body rows, ``maps`` one row per body: its first axis counts them).
 
     The fused path is taken when the run allows it (elastic, at most two
     hinges, no clamp, no cubic term, Euler or Verlet).
@@ -70,15 +71,14 @@ def run_sdof(a: ElementCoefficients, body, maps, ref, wts, code: int, *, plastic
     fast = int(plastic == 0 and code != 2 and fusable)
     if fast:
         a = _pad2(a)
+    par, cfg = pack_sdof(a.lin, a.hk, a.hb, a.hc, a.hw, body, scheme=code, plastic=plastic,
+                         fast=fast, nterm=nterm, gate=gate, floor=floor, dt=dt, n=n,
+                         store=int(bool(store)))
     out = np.zeros((5, n if store else 1, ns))
-    terms = np.zeros((maps.shape[0], 4, ns))
+    terms = np.zeros((maps.shape[0], 4, ns))   # one row per body
     track = np.zeros((3, ns))
     track[1] = np.inf
     c = np.ascontiguousarray
-    sdof_kernel(a.lin, a.hk, a.hb, a.hc, a.hw,
-                c(body, dtype=np.float64), c(maps, dtype=np.float64),
-                c(ref, dtype=np.float64), c(wts, dtype=np.float64),
-                int(code), int(plastic), fast, int(nterm), float(gate),
-                float(floor),
-                float(dt), int(n), int(bool(store)), out, terms, track)
+    sdof_kernel(par, cfg, c(ref, dtype=np.float64), c(wts, dtype=np.float64), out, terms,
+                track)
     return out, terms, track

@@ -28,8 +28,11 @@ then follows the loading curve.
 Each pass writes at most five arrays: with more, LLVM cannot prove the
 arrays distinct with few runtime checks and does not vectorise the loop.
 
-Everything is float64, every array C-contiguous, every integer int64: the
-kernel has one signature, compiled once and cached (``cache=True``).
+The inputs are packed into a few named arrays (a parameter matrix ``par``
+with rows ``P_*``, a settings vector ``cfg`` with entries ``S_*``, the
+reference pulse and its weights) and three outputs: everything is float64
+and C-contiguous, so the kernel has one signature, compiled once and cached
+(``cache=True``); :func:`pack_sdof` builds ``par`` and ``cfg``.
 Fast-math is limited to contraction, reassociation, reciprocals and signed
 zeros; NaN and inf keep IEEE semantics so that a run that blows up is seen
 (and flagged) rather than optimised away.
@@ -51,61 +54,86 @@ EULER, VERLET, RK4 = 0, 1, 2
 #: rows of ``track``: max crush, min raw k/c, force at max crush
 T_XMAX, T_KCMIN, T_FMAX = 0, 1, 2
 
+#: rows of the parameter matrix ``par`` (n_rows, n_sets): the body first
+#: (``1/m``, initial speed, unloading stiffness, ``1/C``, ``1/p``) ...
+P_MINV, P_V0, P_UNLOAD, P_RINV, P_PINV = 0, 1, 2, 3, 4
+#: ... then the element's ten line rows (``ElementCoefficients.lin``: ``k0 k1
+#: k2 xlo xhi c0 c1 c2 vlo vhi``) ...
+P_LIN = 5
+#: ... then its hinges, four blocks of ``S_HINGES`` rows: ``hk``, ``hb``, ``hc``, ``hw``
+P_HINGE = 15
+
+#: entries of the settings vector ``cfg`` (float64; the integers are exact)
+S_SCHEME, S_PLASTIC, S_FAST, S_NTERM, S_GATE, S_FLOOR, S_DT, S_N, S_STORE, S_HINGES = range(10)
+N_SETTINGS = 10
+
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
-                scheme, plastic, fast, nterm, gate, floor, dt, n, store, out,
-                terms, track):
+def sdof_kernel(par, cfg, ref, wts, out, terms, track):
     """Advance a population over ``n`` samples of step ``dt``.
 
     Parameters
     ----------
-    lin, hk, hb, hc, hw : float64 arrays
-        Element coefficients (:class:`~crashlpm.models.elements.ElementCoefficients`)
-        of the barrier element. The fused path needs exactly two hinge rows
-        (pad with zero slope at +inf).
-    body : (3, n_sets) or, with ``plastic == 2``, (5, n_sets)
-        ``1/m`` (1/kg), initial speed (m/s), unloading stiffness: the ratio
-        to the secant stiffness at the largest crush (``plastic == 1``) or
-        the stiffness itself, N/m (``plastic == 2``); then ``1/C`` (s/m)
-        and ``1/p`` of the rate factor ``1 + (v/C)^(1/p)``.
-    maps : (n_bodies, 2, n_sets)
-        One row per body (its first axis is the number of bodies).
+    par : (P_HINGE + 4 n_hinges, n_sets) float64
+        Per set, rows ``P_*``: the body (``1/m``, 1/kg; initial speed,
+        m/s; unloading stiffness: the ratio to the secant stiffness at the
+        largest crush with ``plastic == 1``, the stiffness itself in N/m
+        with ``plastic == 2``; ``1/C``, s/m, and ``1/p`` of the rate factor
+        ``1 + (v/C)^(1/p)``, read with ``plastic == 2`` only), then the
+        barrier element's coefficients
+        (:class:`~crashlpm.models.elements.ElementCoefficients`: ``lin``,
+        then ``hk``, ``hb``, ``hc``, ``hw``). The fused path needs exactly
+        two hinges (pad with zero slope at +inf).
+    cfg : (N_SETTINGS,) float64
+        Entries ``S_*``:
+        ``S_SCHEME`` 0 explicit Euler (Munyazikwiye et al. 2018, Eqs. 3-4),
+        1 velocity Verlet, 2 RK4;
+        ``S_PLASTIC`` unloading (0 elastic; 1 plastic, the secant-form
+        spring ``k(x) x``; 2 plastic, the stiffness line read as a tabulated
+        force ``F(x)`` times the rate factor while loading);
+        ``S_FAST`` 1: use the fused path;
+        ``S_NTERM`` 1: only ``sum w|da|`` of the first body (Munyazikwiye
+        et al. 2018, Eq. 7), 4: all terms;
+        ``S_GATE``, ``S_FLOOR`` contact while ``x >= gate``, force kept
+        ``>= floor`` (0, 0: compression only; -inf, -inf: Munyazikwiye et
+        al.'s bilateral element);
+        ``S_DT`` step, s; ``S_N`` samples (``n - 1`` steps);
+        ``S_STORE`` 1: write the response to ``out``; ``S_HINGES`` hinge
+        rows per block of ``par``.
     ref : (n_bodies, 3, n)
         Reference displacement, velocity, acceleration per body.
     wts : (n_bodies, n)
         Objective weights per sample (0 outside the window).
-    scheme : int
-        0 explicit Euler (Munyazikwiye et al. 2018, Eqs. 3-4), 1 velocity Verlet, 2 RK4.
-    plastic, fast : int
-        Unloading (0 elastic; 1 plastic, the secant-form spring ``k(x) x``;
-        2 plastic, the stiffness line read as a tabulated force ``F(x)``
-        times the rate factor while loading); use the fused path.
-    nterm : int
-        1: only ``sum w|da|`` of the first body (Munyazikwiye et al. 2018, Eq. 7); 4: all terms.
-    gate, floor : float
-        Contact while ``x >= gate``; force kept ``>= floor`` (0, 0:
-        compression only; -inf, -inf: Munyazikwiye et al.'s bilateral element).
-    dt : float
-        Step, s.
-    n : int
-        Samples (``n - 1`` steps).
-    store : int
-        1: write the response to ``out`` (5, n, n_sets): x, v, a, F, 0;
-        0: objective only (``out`` is (5, 1, n_sets), the last state).
     out, terms, track : float64 arrays, written in place
-        ``terms`` (n_bodies, 4, n_sets): sum w|da|, sum w dx^2, sum w dv^2,
-        sum w da^2; ``track`` rows ``T_*``.
+        ``out`` (5, n, n_sets): x, v, a, F, 0, or with ``store == 0``
+        (5, 1, n_sets): the last state; ``terms`` (n_bodies, 4, n_sets):
+        sum w|da|, sum w dx^2, sum w dv^2, sum w da^2 (its first axis is the
+        number of bodies); ``track`` rows ``T_*``.
     """
-    ns = lin.shape[1]
+    scheme = int(cfg[S_SCHEME])
+    plastic = int(cfg[S_PLASTIC])
+    fast = int(cfg[S_FAST])
+    nterm = int(cfg[S_NTERM])
+    gate = cfg[S_GATE]
+    floor = cfg[S_FLOOR]
+    dt = cfg[S_DT]
+    n = int(cfg[S_N])
+    store = int(cfg[S_STORE])
+    nh = int(cfg[S_HINGES])
+    nbody = terms.shape[0]
+    hk0 = P_HINGE
+    hb0 = P_HINGE + nh
+    hc0 = P_HINGE + 2 * nh
+    hw0 = P_HINGE + 3 * nh
+    ns = par.shape[1]
     x = np.zeros(ns)
-    v = body[1].copy()
+    v = par[P_V0].copy()
     a = np.zeros(ns)
-    m_inv = body[0]
-    ratio = body[2]
+    m_inv = par[P_MINV]
+    ratio = par[P_UNLOAD]
     # tabulated force (plastic == 2): 1/C (s/m) and 1/p of the rate factor
-    rinv = body[3] if plastic == 2 else body[0]
-    pinv = body[4] if plastic == 2 else body[0]
+    rinv = par[P_RINV]
+    pinv = par[P_PINV]
     sc = np.empty((22, ns))
     XS, VS, F, XC, VC = sc[0], sc[1], sc[2], sc[3], sc[4]
     K0, C0 = sc[5], sc[6]
@@ -114,16 +142,16 @@ def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
     xmax = track[0]
     kcmin = track[1]
     fmax = track[2]
-    k0 = lin[0]
-    k1 = lin[1]
-    c0 = lin[5]
-    c1 = lin[6]
+    k0 = par[P_LIN]
+    k1 = par[P_LIN + 1]
+    c0 = par[P_LIN + 5]
+    c1 = par[P_LIN + 6]
     ta0 = terms[0, 0]
     wts0 = wts[0]
     aref0 = ref[0, 2]
     if fast:
-        hka, hkb, hba, hbb = hk[0], hk[1], hb[0], hb[1]
-        hca, hcb, hwa, hwb = hc[0], hc[1], hw[0], hw[1]
+        hka, hkb, hba, hbb = par[hk0], par[hk0 + 1], par[hb0], par[hb0 + 1]
+        hca, hcb, hwa, hwb = par[hc0], par[hc0 + 1], par[hw0], par[hw0 + 1]
     else:
         hka, hkb, hba, hbb = k0, k0, k0, k0
         hca, hcb, hwa, hwb = k0, k0, k0, k0
@@ -211,8 +239,10 @@ def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
                         XS[j] = x[j] + s6 * (v[j] + 2.0 * V2[j] + 2.0 * V3[j] + V4[j])
                         VS[j] = v[j] + s6 * (a[j] + 2.0 * A2[j] + 2.0 * A3[j] + A4[j])
                 # -- raw k and c of the element ---------------------------------------
-                la, lb, lc, llo, lhi = lin[0], lin[1], lin[2], lin[3], lin[4]
-                ma, mb, mc, mlo, mhi = lin[5], lin[6], lin[7], lin[8], lin[9]
+                la, lb, lc = par[P_LIN], par[P_LIN + 1], par[P_LIN + 2]
+                llo, lhi = par[P_LIN + 3], par[P_LIN + 4]
+                ma, mb, mc = par[P_LIN + 5], par[P_LIN + 6], par[P_LIN + 7]
+                mlo, mhi = par[P_LIN + 8], par[P_LIN + 9]
                 for j in range(ns):
                     xc = min(max(XS[j], llo[j]), lhi[j])
                     XC[j] = xc
@@ -221,8 +251,8 @@ def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
                     vc = min(max(VS[j], mlo[j]), mhi[j])
                     VC[j] = vc
                     C0[j] = ma[j] + mb[j] * vc + mc[j] * VS[j] * VS[j]
-                for q in range(hk.shape[0]):
-                    hkq, hbq, hcq, hwq = hk[q], hb[q], hc[q], hw[q]
+                for q in range(nh):
+                    hkq, hbq, hcq, hwq = par[hk0 + q], par[hb0 + q], par[hc0 + q], par[hw0 + q]
                     for j in range(ns):
                         K0[j] += hkq[j] * max(XC[j] - hbq[j], 0.0)
                         C0[j] += hcq[j] * max(VC[j] - hwq[j], 0.0)
@@ -288,7 +318,7 @@ def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
         # -- objective terms, running maximum, stored response ----------------------
         # (the fused path has added sum w|da| of body 0 and the maximum already)
         fused = fast and i > 0
-        for b in range(maps.shape[0] if (nterm == 4 or not fused) else 0):
+        for b in range(nbody if (nterm == 4 or not fused) else 0):
             w = wts[b, i]
             if w == 0.0:
                 continue
@@ -319,3 +349,22 @@ def sdof_kernel(lin, hk, hb, hc, hw, body, maps, ref, wts,
             for j in range(ns):
                 o3[j] = F[j]
                 o4[j] = 0.0
+
+
+def pack_sdof(lin, hk, hb, hc, hw, body, *, scheme: int, plastic: int, fast: int, nterm: int,
+              gate: float, floor: float, dt: float, n: int, store: int):
+    """``(par, cfg)`` of :func:`sdof_kernel` from an element's coefficients
+    (``lin`` (10, n_sets), hinges (n_hinges, n_sets) each) and ``body`` (up to
+    five rows ``P_MINV..P_PINV``; rows not given are zero)."""
+    nh = hk.shape[0]
+    ns = lin.shape[1]
+    par = np.zeros((P_HINGE + 4 * nh, ns))
+    par[:body.shape[0]] = body
+    par[P_LIN:P_HINGE] = lin
+    for k, h in enumerate((hk, hb, hc, hw)):
+        par[P_HINGE + k * nh:P_HINGE + (k + 1) * nh] = h
+    cfg = np.zeros(N_SETTINGS)
+    cfg[S_SCHEME], cfg[S_PLASTIC], cfg[S_FAST], cfg[S_NTERM] = scheme, plastic, fast, nterm
+    cfg[S_GATE], cfg[S_FLOOR], cfg[S_DT] = gate, floor, dt
+    cfg[S_N], cfg[S_STORE], cfg[S_HINGES] = n, store, nh
+    return par, cfg
