@@ -61,3 +61,17 @@ def test_the_family_modules_still_export_the_engine_they_used_to_hold():
     assert kelvin.run_sdof is engine_sdof.run_sdof and kelvin.KU_RATIO is engine_sdof.KU_RATIO
     assert occupant.run_chain is engine_chain.run_chain
     assert Prepared is EnginePrepared
+
+
+def test_chain_kernel_runs_every_two_mass_family_with_one_compiled_signature():
+    from crashlpm.models.kernel_2dof import chain_kernel
+
+    runs = [("occupant", {}, "verlet"), ("occupant", {"variant": "front"}, "rk4"),
+            ("occupant", {"variant": "piecewise", "unloading": "plastic"}, "euler-seed"),
+            ("double-smd", {}, "verlet")]
+    for name, opts, scheme in runs:
+        model = get_model(name, **opts)
+        r = model.simulate(model.typical(), mass_kg=M, speed_mps=V0, mass2_kg=80.0,
+                           duration=0.05, scheme=scheme, step_check="flag")
+        assert np.isfinite(r.bodies[1].a).all()
+    assert len(chain_kernel.signatures) == 1

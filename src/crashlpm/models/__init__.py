@@ -59,6 +59,7 @@ from .registry import (
     model_from_dict,
 )
 from .results import BatchResult, BodyResponse, ObjectiveTerms, SimulationResult
+from .runspec import RunSpec
 from .stability import SCHEME_FACTOR, StepLimit, stable_step
 from .twovehicle import TwoVehicleModel
 
@@ -83,6 +84,7 @@ __all__ = [
     "Element",
     "ElementCoefficients",
     "Reference",
+    "RunSpec",
     "ObjectiveEvaluator",
     "SimulationResult",
     "BatchResult",

@@ -15,6 +15,18 @@ compiled kernel:
     materialising any ``(n_sets, n_samples)`` array (calibration's path;
     :class:`~crashlpm.models.objective.Reference` holds the test).
 
+Each takes the run as one :class:`~crashlpm.models.runspec.RunSpec`
+(masses, speeds, step, scheme, extrapolation, crush limit) or, the same
+thing, its fields as keywords::
+
+    spec = RunSpec(mass_kg=1500.0, speed_mps=15.0, duration=0.1)
+    model.simulate(params, spec)
+    model.simulate(params, mass_kg=1500.0, speed_mps=15.0, duration=0.1)
+
+The run loop itself (checks, kernel call, flags, result assembly) is
+:mod:`crashlpm.models.engine`, shared by every family; a family describes
+itself through the hooks at the end of :class:`Model`.
+
 Every run flags each set instead of raising: ``diverged`` (crush beyond
 ``crush_limit_m``, more kinetic energy at the end than at the start,
 non-finite, or a step beyond the scheme's stability limit for the stiffness

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .engine import Prepared
-from .kernel_2dof import chain_kernel
+from .kernel_2dof import chain_kernel, pack_chain
 from .stability import R_CT, R_KT, energy_reach, largest_eig, line_parts, tangents
 
 __all__ = ["run_chain", "chain_rates", "chain_responses", "chain_prepared",
@@ -30,11 +30,12 @@ def run_chain(e1, e2, body, ref, wts, code, *, gate1, floor1, floor2, dt, n, sto
     track = np.zeros((4, ns))
     track[1] = np.inf
     track[2] = -np.inf
+    par, cfg = pack_chain(e1, e2, body, scheme=int(code), nterm=int(nterm), gate1=gate1,
+                          floor1=floor1, floor2=floor2, plastic=int(plastic), dt=dt, n=n,
+                          store=int(bool(store)))
     c = np.ascontiguousarray
-    chain_kernel(e1.lin, e1.hk, e1.hb, e1.hc, e1.hw, e2.lin, e2.hk, e2.hb, e2.hc, e2.hw,
-                 c(body, dtype=np.float64), c(ref, dtype=np.float64), c(wts, dtype=np.float64),
-                 int(code), int(nterm), float(gate1), float(floor1), float(floor2),
-                 int(plastic), float(dt), int(n), int(bool(store)), out, terms, track)
+    chain_kernel(par, cfg, c(ref, dtype=np.float64), c(wts, dtype=np.float64), out, terms,
+                 track)
     return out, terms, track
 
 

@@ -27,8 +27,10 @@ the largest crush ``(xm, Fm)`` the spring force is ``max(0, Fm + ku (x -
 xm))``; ``track`` row 3 holds ``Fm``. The running maximum moves only at
 accepted states (not at RK4's inner stages).
 
-Same conventions as :mod:`crashlpm.models.kernel_sdof`: one signature,
-float64, C-contiguous, cached. Not public.
+Same conventions as :mod:`crashlpm.models.kernel_sdof`: the inputs packed
+into a parameter matrix (rows ``B_*``, then the two elements) and a settings
+vector (entries ``C_*``), one signature, float64, C-contiguous, cached. Not
+public.
 """
 
 from __future__ import annotations
@@ -40,6 +42,15 @@ from .kernel_sdof import EULER, FASTMATH, VERLET
 
 #: rows of ``track``: max x1, min raw k/c, max s, element 1 force at max x1
 T_XMAX, T_KCMIN, T_SMAX, T_FMAX = 0, 1, 2, 3
+
+#: body rows at the top of the parameter matrix ``par`` (then the two elements)
+B_MINV1, B_MINV2, B_V0, B_UNLOAD, B_RINV, B_PINV, B_SLACK, B_SHIFT = range(8)
+B_ROWS = 8
+
+#: entries of the settings vector ``cfg`` (float64; the integers are exact)
+(C_SCHEME, C_NTERM, C_GATE1, C_FLOOR1, C_FLOOR2, C_PLASTIC, C_DT, C_N, C_STORE, C_HINGES1,
+ C_HINGES2) = range(11)
+N_SETTINGS = 11
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -148,19 +159,45 @@ def _record2(i, n, nterm, x1, v1, a1, f1, x2, v2, a2, f2, ref, wts, terms, track
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def chain_kernel(lin, hk, hb, hc, hw, lin2, hk2, hb2, hc2, hw2, body, ref, wts, scheme,
-                 nterm, gate1, floor1, floor2, plastic, dt, n, store, out, terms, track):
+def chain_kernel(par, cfg, ref, wts, out, terms, track):
     """Advance a population of two-mass chains over ``n`` samples.
 
-    ``body`` rows: ``1/m1``, ``1/m2`` (1/kg), initial speed of both (m/s),
-    then element 1's unloading stiffness (ratio or N/m), ``1/C`` (s/m) and
-    ``1/p`` (see the module docstring; unused with ``plastic == 0``), then
-    ``slack`` and ``shift`` (m) of element 2.
-    ``ref`` (2, 3, n) and ``wts`` (2, n) as in the one-mass kernel; ``out``
-    (8, n or 1, n_sets): x1, v1, a1, F1, x2, v2, a2, F2; ``terms`` (2, 4,
-    n_sets); ``track`` (4, n_sets), rows ``T_*``. Schemes as in the one-mass kernel; ``nterm``
-    1 keeps only the sums of absolute acceleration errors.
+    ``par`` (n_rows, n_sets), rows ``B_*`` then the two elements: the
+    ``body`` rows ``1/m1``, ``1/m2`` (1/kg), initial speed of both (m/s),
+    element 1's unloading stiffness (ratio or N/m), ``1/C`` (s/m) and
+    ``1/p`` (see the module docstring; unused with ``plastic == 0``),
+    ``slack`` and ``shift`` (m) of element 2; then element 1's ten line
+    rows and four blocks of ``C_HINGES1`` hinge rows (``hk``, ``hb``,
+    ``hc``, ``hw``), then element 2's the same way with ``C_HINGES2``
+    (:func:`pack_chain` builds it). ``cfg`` (N_SETTINGS,) float64 holds the
+    settings ``C_*``. ``ref`` (2, 3, n) and ``wts`` (2, n) as in the one-mass
+    kernel; ``out`` (8, n or 1, n_sets): x1, v1, a1, F1, x2, v2, a2, F2;
+    ``terms`` (2, 4, n_sets); ``track`` (4, n_sets), rows ``T_*``. Schemes as
+    in the one-mass kernel; ``nterm`` 1 keeps only the sums of absolute
+    acceleration errors.
     """
+    scheme = int(cfg[C_SCHEME])
+    nterm = int(cfg[C_NTERM])
+    gate1 = cfg[C_GATE1]
+    floor1 = cfg[C_FLOOR1]
+    floor2 = cfg[C_FLOOR2]
+    plastic = int(cfg[C_PLASTIC])
+    dt = cfg[C_DT]
+    n = int(cfg[C_N])
+    store = int(cfg[C_STORE])
+    nh1 = int(cfg[C_HINGES1])
+    nh2 = int(cfg[C_HINGES2])
+    body = par[:B_ROWS]
+    o = B_ROWS
+    lin = par[o:o + 10]
+    o += 10
+    hk, hb = par[o:o + nh1], par[o + nh1:o + 2 * nh1]
+    hc, hw = par[o + 2 * nh1:o + 3 * nh1], par[o + 3 * nh1:o + 4 * nh1]
+    o += 4 * nh1
+    lin2 = par[o:o + 10]
+    o += 10
+    hk2, hb2 = par[o:o + nh2], par[o + nh2:o + 2 * nh2]
+    hc2, hw2 = par[o + 2 * nh2:o + 3 * nh2], par[o + 3 * nh2:o + 4 * nh2]
     ns = lin.shape[1]
     st = np.empty((8, ns))
     x1, v1, a1, f1, x2, v2, a2, f2 = st[0], st[1], st[2], st[3], st[4], st[5], st[6], st[7]
@@ -240,3 +277,24 @@ def chain_kernel(lin, hk, hb, hc, hw, lin2, hk2, hb2, hc2, hw2, body, ref, wts, 
             _accel(x1, v1, x2, v2, a1, a2, f1, f2, lin, hk, hb, hc, hw, lin2, hk2, hb2,
                    hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, 1)
         _record2(i, n, nterm, x1, v1, a1, f1, x2, v2, a2, f2, ref, wts, terms, track, store, out)
+
+
+def _block(e) -> np.ndarray:
+    """An element's rows in ``par``: its ten line rows, then ``hk, hb, hc, hw``."""
+    return np.vstack([e.lin, e.hk, e.hb, e.hc, e.hw])
+
+
+def pack_chain(e1, e2, body, *, scheme: int, nterm: int, gate1: float, floor1: float,
+               floor2: float, plastic: int, dt: float, n: int, store: int):
+    """``(par, cfg)`` of :func:`chain_kernel` from the two elements'
+    coefficients (:class:`~crashlpm.models.elements.ElementCoefficients`) and
+    the ``body`` rows ``B_*``."""
+    if body.shape[0] != B_ROWS:
+        raise ValueError(f"chain kernel: {B_ROWS} body rows expected, got {body.shape[0]}")
+    par = np.ascontiguousarray(np.vstack([body, _block(e1), _block(e2)]), dtype=np.float64)
+    cfg = np.zeros(N_SETTINGS)
+    cfg[C_SCHEME], cfg[C_NTERM], cfg[C_PLASTIC] = scheme, nterm, plastic
+    cfg[C_GATE1], cfg[C_FLOOR1], cfg[C_FLOOR2], cfg[C_DT] = gate1, floor1, floor2, dt
+    cfg[C_N], cfg[C_STORE] = n, store
+    cfg[C_HINGES1], cfg[C_HINGES2] = e1.hk.shape[0], e2.hk.shape[0]
+    return par, cfg

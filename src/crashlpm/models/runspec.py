@@ -7,9 +7,12 @@ so that new code passes one value instead of repeating the signature:
 >>> from crashlpm.models import get_model
 >>> from crashlpm.models.runspec import RunSpec
 >>> spec = RunSpec(mass_kg=1500.0, speed_mps=15.0, duration=0.1)
->>> r = spec.simulate(get_model("kelvin-linear"), {"k": 1.0e6, "c": 0.0})
+>>> r = get_model("kelvin-linear").simulate({"k": 1.0e6, "c": 0.0}, spec)
 >>> round(r.max_crush_m, 4)
 0.5809
+
+The run keywords of those methods are the fields of :class:`RunSpec`
+(:func:`as_run_spec` turns them into one), so the signature lives here once.
 """
 
 from __future__ import annotations
