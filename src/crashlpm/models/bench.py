@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .base import Reference
+from .objective import Reference
 from .reference import kelvin_piecewise_python
 from .registry import get_model
 from .runspec import RunSpec
@@ -154,11 +154,12 @@ def _measure(population, duration_s, rate_hz, scheme, min_time_s, python_sets, s
     dt = 1.0 / rate_hz
     n = round(duration_s / dt) + 1
     t = np.arange(n) * dt
-    truth = model.simulate(BASE, mass_kg=mass, speed_mps=v0, time=t, scheme="rk4")
+    spec = RunSpec(mass_kg=mass, speed_mps=v0, time=t, scheme=scheme)
+    truth = model.simulate(BASE, spec.with_(scheme="rk4"))
     tm = float(t[int(np.argmax(truth.x))])
     ref = Reference.from_arrays(t, a=truth.a, v=truth.v, x=truth.x, window=(0.0, tm))
     P = bench_population(population, seed=seed)
-    ev = model.evaluator(ref, mass_kg=mass, speed_mps=v0, scheme=scheme, terms="sae_a")
+    ev = model.evaluator(ref, spec, terms="sae_a")
     t0 = time.perf_counter()
     kernel_terms = ev(P)
     first = time.perf_counter() - t0
