@@ -107,7 +107,6 @@ __all__ = [
 ]
 
 
-
 class Model:
     """Base of every model; subclasses are frozen dataclasses of their options."""
 

@@ -61,14 +61,12 @@ class RunSpec:
 
     def run_kwargs(self) -> dict[str, Any]:
         """Keywords of ``Model.simulate``/``simulate_batch``."""
-        return {**self.bodies(), "time": self.time, "dt": self.dt, "duration": self.duration,
-                "scheme": self.scheme, "extrapolation": self.extrapolation,
-                "crush_limit_m": self.crush_limit_m}
+        how = {f: getattr(self, f) for f in RUN_FIELDS if f not in _BODY_FIELDS}
+        return {**self.bodies(), **how}
 
     def evaluator_kwargs(self) -> dict[str, Any]:
         """Keywords of ``Model.evaluator``/``objective`` (the step is the reference's)."""
-        return {**self.bodies(), "scheme": self.scheme, "extrapolation": self.extrapolation,
-                "crush_limit_m": self.crush_limit_m}
+        return {k: v for k, v in self.run_kwargs().items() if k in EVALUATOR_FIELDS}
 
     def with_(self, **changes) -> RunSpec:
         """A copy with ``changes`` (unknown names are an error)."""
@@ -92,6 +90,7 @@ class RunSpec:
 
 #: the fields of a :class:`RunSpec`, in order
 RUN_FIELDS = tuple(f.name for f in fields(RunSpec))
+_BODY_FIELDS = ("mass_kg", "speed_mps", "mass2_kg", "speed2_mps")
 #: run keywords of the methods whose step is not the run's own: ``evaluator`` and
 #: ``objective`` (the reference's step), ``step_limit`` (a step, no length)
 EVALUATOR_FIELDS = tuple(f for f in RUN_FIELDS if f not in ("time", "dt", "duration"))
