@@ -64,7 +64,7 @@ def test_the_family_modules_still_export_the_engine_they_used_to_hold():
 
 
 def test_chain_kernel_runs_every_two_mass_family_with_one_compiled_signature():
-    from crashlpm.models.kernel_2dof import chain_kernel
+    from crashlpm.models.kernel_2dof import _accel, _record2, chain_kernel
 
     runs = [("occupant", {}, "verlet"), ("occupant", {"variant": "front"}, "rk4"),
             ("occupant", {"variant": "piecewise", "unloading": "plastic"}, "euler-seed"),
@@ -75,3 +75,5 @@ def test_chain_kernel_runs_every_two_mass_family_with_one_compiled_signature():
                            duration=0.05, scheme=scheme, step_check="flag")
         assert np.isfinite(r.bodies[1].a).all()
     assert len(chain_kernel.signatures) == 1
+    # its helpers compile once too (none when the kernel came from the cache)
+    assert len(_accel.signatures) <= 1 and len(_record2.signatures) <= 1

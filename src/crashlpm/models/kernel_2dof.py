@@ -206,13 +206,15 @@ def chain_kernel(par, cfg, ref, wts, out, terms, track):
         x2[j] = 0.0
         v1[j] = body[2, j]
         v2[j] = body[2, j]
+    # typed int64, not literal constants: each helper then compiles once
+    accept, stage_only, first = np.int64(1), np.int64(0), np.int64(0)
     sc = np.empty((6, ns))
     w = np.empty((12, ns))
     X1, V1, X2, V2 = w[0], w[1], w[2], w[3]
     B1, B2 = w[4], w[5]
     _accel(x1, v1, x2, v2, a1, a2, f1, f2, lin, hk, hb, hc, hw, lin2, hk2, hb2, hc2,
-           hw2, body, track, sc, gate1, floor1, floor2, plastic, 1)
-    _record2(0, n, nterm, x1, v1, a1, f1, x2, v2, a2, f2, ref, wts, terms, track, store, out)
+           hw2, body, track, sc, gate1, floor1, floor2, plastic, accept)
+    _record2(first, n, nterm, x1, v1, a1, f1, x2, v2, a2, f2, ref, wts, terms, track, store, out)
     h = 0.5 * dt * dt
     hd = 0.5 * dt
     s6 = dt / 6.0
@@ -222,7 +224,7 @@ def chain_kernel(par, cfg, ref, wts, out, terms, track):
                 x1[j], v1[j] = x1[j] + v1[j] * dt, v1[j] + a1[j] * dt
                 x2[j], v2[j] = x2[j] + v2[j] * dt, v2[j] + a2[j] * dt
             _accel(x1, v1, x2, v2, a1, a2, f1, f2, lin, hk, hb, hc, hw, lin2, hk2, hb2,
-                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, 1)
+                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, accept)
         elif scheme == VERLET:
             for j in range(ns):
                 X1[j] = x1[j] + v1[j] * dt + h * a1[j]
@@ -232,7 +234,7 @@ def chain_kernel(par, cfg, ref, wts, out, terms, track):
                 B1[j] = a1[j]
                 B2[j] = a2[j]
             _accel(X1, V1, X2, V2, a1, a2, f1, f2, lin, hk, hb, hc, hw, lin2, hk2, hb2,
-                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, 1)
+                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, accept)
             for j in range(ns):
                 v1[j] = v1[j] + hd * (B1[j] + a1[j])
                 v2[j] = v2[j] + hd * (B2[j] + a2[j])
@@ -263,7 +265,7 @@ def chain_kernel(par, cfg, ref, wts, out, terms, track):
                         V2[j] = v2[j] + cst * w[9, j]
                 _accel(X1, V1, X2, V2, w[8], w[9], w[10], w[11], lin, hk, hb, hc, hw,
                        lin2, hk2, hb2, hc2, hw2, body, track, sc, gate1, floor1, floor2,
-                       plastic, 0)
+                       plastic, stage_only)
                 for j in range(ns):
                     S1x[j] += wgt * V1[j]
                     S1v[j] += wgt * w[8, j]
@@ -275,7 +277,7 @@ def chain_kernel(par, cfg, ref, wts, out, terms, track):
                 x2[j] = x2[j] + s6 * S2x[j]
                 v2[j] = v2[j] + s6 * S2v[j]
             _accel(x1, v1, x2, v2, a1, a2, f1, f2, lin, hk, hb, hc, hw, lin2, hk2, hb2,
-                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, 1)
+                   hc2, hw2, body, track, sc, gate1, floor1, floor2, plastic, accept)
         _record2(i, n, nterm, x1, v1, a1, f1, x2, v2, a2, f2, ref, wts, terms, track, store, out)
 
 
