@@ -43,19 +43,6 @@ def _fused(a: ElementCoefficients) -> bool:
                      and np.isneginf(lin[8]).all() and np.isposinf(lin[9]).all()))
 
 
-def _pad2(a: ElementCoefficients) -> ElementCoefficients:
-    """Two hinge rows exactly (zero slope change at +inf adds nothing)."""
-    k = 2 - a.hk.shape[0]
-    if k == 0:
-        return a
-    ns = a.n_sets
-    z = np.zeros((k, ns))
-    inf = np.full((k, ns), np.inf)
-    c = np.ascontiguousarray
-    return ElementCoefficients(a.lin, c(np.vstack([a.hk, z])), c(np.vstack([a.hb, inf])),
-                               c(np.vstack([a.hc, z])), c(np.vstack([a.hw, inf])))
-
-
 def run_sdof(a: ElementCoefficients, body, maps, ref, wts, code: int, *, plastic: int,
              gate: float, floor: float, dt: float, n: int, store: bool, nterm: int = 4,
              fusable: bool | None = None):
@@ -69,11 +56,9 @@ def run_sdof(a: ElementCoefficients, body, maps, ref, wts, code: int, *, plastic
     if fusable is None:
         fusable = _fused(a)
     fast = int(plastic == 0 and code != 2 and fusable)
-    if fast:
-        a = _pad2(a)
     par, cfg = pack_sdof(a.lin, a.hk, a.hb, a.hc, a.hw, body, scheme=code, plastic=plastic,
                          fast=fast, nterm=nterm, gate=gate, floor=floor, dt=dt, n=n,
-                         store=int(bool(store)))
+                         store=int(bool(store)), hinges=2 if fast else None)
     out = np.zeros((5, n if store else 1, ns))
     terms = np.zeros((maps.shape[0], 4, ns))   # one row per body
     track = np.zeros((3, ns))

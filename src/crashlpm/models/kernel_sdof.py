@@ -352,19 +352,27 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
 
 
 def pack_sdof(lin, hk, hb, hc, hw, body, *, scheme: int, plastic: int, fast: int, nterm: int,
-              gate: float, floor: float, dt: float, n: int, store: int):
+              gate: float, floor: float, dt: float, n: int, store: int,
+              hinges: int | None = None):
     """``(par, cfg)`` of :func:`sdof_kernel` from an element's coefficients
     (``lin`` (10, n_sets), hinges (n_hinges, n_sets) each) and ``body`` (up to
-    five rows ``P_MINV..P_PINV``; rows not given are zero)."""
-    nh = hk.shape[0]
+    five rows ``P_MINV..P_PINV``; rows not given are zero). ``hinges`` pads
+    the hinge blocks to that many rows (zero slope change at +inf adds
+    nothing: the fused path takes exactly two)."""
+    nh0 = hk.shape[0]
+    nh = nh0 if hinges is None else max(int(hinges), nh0)
     ns = lin.shape[1]
-    par = np.zeros((P_HINGE + 4 * nh, ns))
-    par[:body.shape[0]] = body
-    par[P_LIN:P_HINGE] = lin
+    rows = [body]
+    if body.shape[0] < P_LIN:
+        rows.append(np.zeros((P_LIN - body.shape[0], ns)))
+    rows.append(lin)
+    pad = nh - nh0
     for k, h in enumerate((hk, hb, hc, hw)):
-        par[P_HINGE + k * nh:P_HINGE + (k + 1) * nh] = h
-    cfg = np.zeros(N_SETTINGS)
-    cfg[S_SCHEME], cfg[S_PLASTIC], cfg[S_FAST], cfg[S_NTERM] = scheme, plastic, fast, nterm
-    cfg[S_GATE], cfg[S_FLOOR], cfg[S_DT] = gate, floor, dt
-    cfg[S_N], cfg[S_STORE], cfg[S_HINGES] = n, store, nh
+        rows.append(h)
+        if pad:   # breakpoints of the padding rows at +inf, slope changes 0
+            rows.append(np.full((pad, ns), np.inf) if k % 2 else np.zeros((pad, ns)))
+    par = np.concatenate(rows)
+    # in the order of the S_* entries
+    cfg = np.array([scheme, plastic, fast, nterm, gate, floor, dt, n, store, nh],
+                   dtype=np.float64)
     return par, cfg
