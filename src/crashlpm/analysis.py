@@ -572,6 +572,12 @@ def run_metrics(result) -> list[dict]:
         from .models.bodyengine import BodyEngineModel
 
         out[0]["engine_strike_time_s"] = BodyEngineModel.engine_strike_time(result)
+        if out[0] and (result.options or {}).get("unloading") == "plastic":
+            from .metrics import permanent_crush
+
+            # the body's crush when its front structure leaves the barrier
+            out[0]["permanent_crush_m"] = permanent_crush(result.t, bodies[0].x,
+                                                          bodies[0].force)
     return out
 
 

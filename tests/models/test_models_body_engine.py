@@ -11,7 +11,7 @@ from crashlpm.signals.integrate import Kinematics
 
 M, V0 = 1719.0, 57.09 / 3.6
 TRUE = {"k": 9.0e5, "c": 2.0e4, "ek": 3.0e6, "ec": 1.0e4, "eg": 0.35, "mk": 8.0e5,
-        "mc": 1.0e4}
+        "mc": 1.0e4, "ku": 1.0e7, "eku_ratio": 10.0}
 
 
 def test_barrier_impulse_equals_the_momentum_both_masses_lose():
@@ -52,9 +52,10 @@ def test_recovers_known_parameters_from_its_own_noisy_pulses():
         a = body.a + rng.normal(0.0, 0.01 * np.abs(body.a).max(), t.size)
         pulses.append(Kinematics(t=t, a=a, v=body.v, x=body.x))
     bounds = {"k": (1e5, 5e6), "c": (1e3, 1e5), "ek": (1e5, 2e7), "ec": (100.0, 1e5),
-              "eg": (0.05, 0.7), "mk": (1e4, 5e6), "mc": (100.0, 1e5)}
+              "eg": (0.05, 0.7), "mk": (1e4, 5e6), "mc": (100.0, 1e5), "ku": (1e6, 1e8),
+              "eku_ratio": (1.0, 50.0)}
     fit = calibrate(pulses, m, mass_kg=M, speed_mps=V0, bounds=bounds, seed=1,
-                    window="contact-end", settings={"maxiter": 120})
+                    window="contact-end", settings={"max_generations": 120})
     p = fit.parameters
     assert p["eg"] == pytest.approx(TRUE["eg"], rel=0.05)
     assert p["k"] == pytest.approx(TRUE["k"], rel=0.1)

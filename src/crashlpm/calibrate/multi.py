@@ -229,7 +229,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
             m_model, m_model2 = run_metrics(full)
         else:  # barrier force, engine strike
             m_model = {**m_model, **{k: v for k, v in run_metrics(full)[0].items()
-                                     if k not in m_model}}
+                                     if m_model.get(k) is None}}
     prov = dict(case.test.provenance or {})
     rec: dict[str, Any] = {
         "path": prov.get("path"), "channel": prov.get("channel"),

@@ -15,6 +15,21 @@ and the engine mounts (``mk``, ``mc``) tie it to the body::
 engine strike time (the first contact of the engine element) is the
 metric ``engine_strike_time_s``.
 
+Unloading (``unloading=``, default ``"plastic"``): a crushed front does not
+spring back along its loading curve. Both barrier springs are
+elasto-plastic, by the rule of the one-vehicle models (the front-structure
+model's): below the largest deformation ``um`` reached (spring force
+``Sm``) a spring follows the straight line of its unloading stiffness
+``ku`` through ``(um, Sm)``, ``max(0, Sm + ku (u - um))``, to the
+permanent set ``um - Sm / ku``, where it leaves the barrier (which never
+pulls); it reloads along that line back to ``(um, Sm)`` and then follows
+its loading curve. The energy it gives back is ``Sm^2 / (2 ku)``. The
+front's unloading stiffness is the parameter ``ku`` (N/m); the engine
+element's is ``eku_ratio`` times ``ek`` (``eku_ratio >= 1``: the line
+never gives back more than the linear element stored). The dampers act on
+top of the springs. ``unloading=None`` keeps the elastic springs (fit
+files written before the rule existed load that way).
+
 Calibration: ``crashlpm fit --model body-engine --channel BODY --channel2
 ENGINE`` compares the model with both accelerometers.
 """
@@ -31,11 +46,11 @@ from ..errors import InputError, ParameterError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .kernel_bodyengine import run_body_engine
+from .kernel_bodyengine import T_FMAX, T_XMAX, run_body_engine
 from .params import ParameterSpec
 from .stability import R_CT, R_KT, energy_reach, largest_eig, line_parts, tangents
 
-__all__ = ["BodyEngineModel", "ENGINE_FRACTION"]
+__all__ = ["BodyEngineModel", "ENGINE_FRACTION", "UNLOADING"]
 
 #: default engine share of the test mass
 ENGINE_FRACTION = 0.2
@@ -48,6 +63,14 @@ _LINKS = (
     ParameterSpec("mk", "N/m", 1.0e3, 1.0e7, 3.0e5, "engine mount stiffness", "stiffness"),
     ParameterSpec("mc", "N*s/m", 50.0, 1.0e5, 3.0e3, "engine mount damping", "damping"),
 )
+_UNLOAD = (
+    ParameterSpec("ku", "N/m", 1.0e4, 1.0e8, 2.0e7, "unloading (and reloading) stiffness of "
+                  "the crushed front structure", "stiffness", positive=True),
+    ParameterSpec("eku_ratio", "1", 1.0, 50.0, 5.0, "unloading stiffness of the engine to "
+                  "barrier element / its stiffness ek (>= 1)", "ratio", positive=True),
+)
+#: unloading rules
+UNLOADING = (None, "plastic")
 _FRACTION = ParameterSpec("ef", "1", 0.08, 0.35, ENGINE_FRACTION,
                           "engine block share of the test mass", "ratio", positive=True)
 
@@ -66,12 +89,16 @@ class BodyEngineModel(Model):
         Engine share of the test mass (default 0.2); None fits it (``ef``).
     contact : {"compression", "bilateral"}
         Whether the front structure and the engine element may pull.
+    unloading : {"plastic", None}
+        Elasto-plastic barrier springs (default; adds ``ku`` and
+        ``eku_ratio``) or elastic ones; see the module docstring.
     """
 
     variant: str = "piecewise"
     breakpoints: int = 2
     engine_fraction: float | None = ENGINE_FRACTION
     contact: str = "compression"
+    unloading: str | None = "plastic"
     front: Element = field(init=False, repr=False)
 
     name: ClassVar[str] = "body-engine"
@@ -90,28 +117,45 @@ class BodyEngineModel(Model):
             raise InputError(f"engine_fraction must be a share between 0 and 1 (or None to "
                              f"fit it), got {f!r}")
         contact_limits(self.contact)
+        if self.unloading not in UNLOADING:
+            raise InputError(f"unknown unloading {self.unloading!r} (expected 'plastic' or None)")
         object.__setattr__(self, "front", Element(self.variant, int(self.breakpoints),
                                                   what="front structure"))
 
     @property
     def specs(self) -> tuple[ParameterSpec, ...]:
-        return self.front.specs + _LINKS + (() if self.engine_fraction is not None
-                                            else (_FRACTION,))
+        return (self.front.specs + _LINKS
+                + (_UNLOAD if self.unloading == "plastic" else ())
+                + (() if self.engine_fraction is not None else (_FRACTION,)))
 
     def options(self) -> dict[str, Any]:
         opts: dict[str, Any] = {"variant": self.variant}
         if self.variant == "piecewise":
             opts["breakpoints"] = int(self.breakpoints)
-        opts.update(engine_fraction=self.engine_fraction, contact=self.contact)
+        opts.update(engine_fraction=self.engine_fraction, contact=self.contact,
+                    unloading=self.unloading)
         return opts
 
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nf = len(self.front.specs)
         front = self.front.coefficients(P[:, :nf], extrapolation=extrapolation)
-        links = np.ascontiguousarray(P[:, nf:nf + 5])
+        plastic = self.unloading == "plastic"
+        links = np.zeros((ns, 7))
+        links[:, :5] = P[:, nf:nf + 5]
+        if plastic:
+            ku, ratio = P[:, nf + 5], P[:, nf + 6]
+            for name, val, low in (("ku", ku, 0.0), ("eku_ratio", ratio, 1.0)):
+                bad = ~(val > low) if low == 0.0 else ~(val >= low)
+                if bad.any():
+                    i = int(np.argmax(bad))
+                    raise ParameterError(f"set {i}: parameter {name!r} must be "
+                                         f"{'> 0 N/m' if low == 0.0 else '>= 1'}, got {val[i]!r}")
+            links[:, 5] = ku
+            links[:, 6] = ratio * links[:, 0]
+        nfrac = nf + (7 if plastic else 5)
         frac = (np.full(ns, float(self.engine_fraction)) if self.engine_fraction is not None
-                else P[:, nf + 5])
+                else P[:, nfrac])
         if ((frac <= 0) | (frac >= 1)).any():
             i = int(np.argmax((frac <= 0) | (frac >= 1)))
             raise ParameterError(f"set {i}: parameter 'ef' must be between 0 and 1, got "
@@ -127,7 +171,15 @@ class BodyEngineModel(Model):
         gate, floor = contact_limits(self.contact)
         return run_body_engine(prep.args["front"], prep.args["links"], prep.args["body"], ref,
                                wts, scheme=code, gate=gate, floor=floor, dt=dt, n=n,
-                               store=store, nterm=nterm)
+                               store=store, nterm=nterm,
+                               plastic=self.unloading == "plastic")
+
+    def _permanent_set(self, prep, track):
+        """The front's set ``max(xm - Sm / ku, 0)`` after the run (None: elastic)."""
+        if self.unloading != "plastic":
+            return None
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.maximum(track[T_XMAX] - track[T_FMAX] / prep.args["links"][:, 5], 0.0)
 
     def _responses(self, prep, out, t):
         rows = [np.ascontiguousarray(out[k].T) for k in range(9)]
@@ -156,6 +208,9 @@ class BodyEngineModel(Model):
         T = tangents(front, 0.0, xhi, 0.0, v0)
         k1, c1 = T[R_KT], T[R_CT]
         ke, ce, km, cm = links[:, 0], links[:, 1], links[:, 3], links[:, 4]
+        if self.unloading == "plastic":  # the unloading lines are stiffer than the curves
+            k1 = np.maximum(k1, links[:, 5])
+            ke = links[:, 6]
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             # M^-1 K with both barrier elements engaged (the stiffer case)
             w2 = largest_eig((k1 + km) / mb, -km / mb, -km / me, (ke + km) / me)

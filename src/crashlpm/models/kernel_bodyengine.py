@@ -6,9 +6,20 @@ engine strikes the barrier through its own element once it has travelled
 the gap ``g``, and the engine mounts tie engine to body::
 
     mb xb'' = -Ff + Fm,      me xe'' = -Fe - Fm
-    Ff = max(k(xb) xb + c(vb) vb, 0)              while xb >= 0
-    Fe = max(ke (xe - g) + ce ve, 0)              while xe >= g
+    Ff = max(Sf(xb) + c(vb) vb, 0)                while xb >= 0
+    Fe = max(Se(xe - g) + ce ve, 0)               while xe >= g
     Fm = km (xe - xb) + cm (ve - vb)              (both ways)
+
+Springs (``plastic`` 0, elastic): ``Sf(x) = k(x) x``, ``Se(d) = ke d``.
+Plastic (``plastic`` 1): each barrier spring is elasto-plastic, as the
+one-vehicle kernel's (:mod:`crashlpm.models.kernel_sdof`): below the
+largest deformation reached ``(um, Sm)`` it follows the line of its
+unloading stiffness ``ku`` through ``(um, Sm)``, ``max(0, Sm + ku (u -
+um))``, to the permanent set ``um - Sm / ku``; it reloads along the same
+line back to ``(um, Sm)`` and then follows its loading curve. ``ku`` is
+the parameter of the front (N/m) and ``eku_ratio`` times ``ke`` for the
+engine element. The largest deformation is updated only on accepted
+states (not on RK4's intermediate stages).
 
 The barrier carries ``Ff + Fe``. ``contact="bilateral"`` lets the front
 structure and the engine element pull. Inputs are named arrays (see
@@ -24,31 +35,49 @@ from numba import njit
 from .kernel_sdof import EULER, FASTMATH, RK4, VERLET
 from .kernel_twovehicle import _line, pack_elements
 
-#: columns of ``links``: engine element stiffness, damping, gap; mount stiffness, damping
-L_KE, L_CE, L_GAP, L_KM, L_CM = range(5)
+#: columns of ``links``: engine element stiffness, damping, gap; mount stiffness, damping;
+#: unloading stiffness of the front (N/m) and of the engine element (N/m)
+L_KE, L_CE, L_GAP, L_KM, L_CM, L_KU, L_EKU = range(7)
 #: rows of ``body``: 1/mb, 1/me, impact speed
 B_IB, B_IE, B_V0 = range(3)
 #: entries of ``fopt`` / ``iopt``
 F_GATE, F_FLOOR, F_DT = range(3)
-I_SCHEME, I_N, I_STORE, I_NTERM, I_HINGES = range(5)
+I_SCHEME, I_N, I_STORE, I_NTERM, I_HINGES, I_PLASTIC = range(6)
 #: rows of ``out``: xb, vb, ab, Ff, xe, ve, ae, Fe, Fm
 O_XB, O_VB, O_AB, O_FF, O_XE, O_VE, O_AE, O_FE, O_FM = range(9)
-#: rows of ``track``: max xb, min raw k/c in contact, engine strike time, max xe - xb
-T_XMAX, T_KCMIN, T_STRIKE, T_RELMAX = range(4)
+#: rows of ``track``: max xb, min raw k/c in contact, engine strike time, max xe - xb,
+#: the front's spring force at max xb, the engine element's largest deformation and
+#: its spring force there
+T_XMAX, T_KCMIN, T_STRIKE, T_RELMAX, T_FMAX, T_EDMAX, T_EFMAX = range(7)
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
-def _forces(coef, links, nh, j, xb, vb, xe, ve, gate, floor):
-    """``Ff, Fe, Fm, raw minimum of the front's k and c in contact``."""
+def _spring(fl, u, um, sm, ku, plastic):
+    """Spring force at deformation ``u`` whose loading curve gives ``fl`` there:
+    the loading curve, or (plastic, below the largest deformation ``um``) the
+    unloading line of stiffness ``ku`` through ``(um, sm)``, never below zero."""
+    if plastic == 0 or u >= um:
+        return fl
+    return max(sm + ku * (u - um), 0.0)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _forces(coef, links, nh, j, xb, vb, xe, ve, gate, floor, plastic, xm, fm, dm, fem):
+    """``Ff, Fe, Fm``, raw minimum of the front's k and c in contact, and the two
+    loading-curve spring forces (front at ``xb``, engine element at ``xe - gap``)."""
     k, _ = _line(coef, j, 0, 0, 10, nh, xb)
     c, _ = _line(coef, j, 0, 5, 10 + 2 * nh, nh, vb)
     inside = xb >= gate
-    ff = max(max(k, 0.0) * xb + max(c, 0.0) * vb, floor) if inside else 0.0
+    fl = max(k, 0.0) * xb
+    fs = _spring(fl, xb, xm, fm, links[j, L_KU], plastic)
+    ff = max(fs + max(c, 0.0) * vb, floor) if inside else 0.0
     d = xe - links[j, L_GAP]
     hit = d >= gate
-    fe = max(links[j, L_KE] * d + links[j, L_CE] * ve, floor) if hit else 0.0
-    fm = links[j, L_KM] * (xe - xb) + links[j, L_CM] * (ve - vb)
-    return ff, fe, fm, min(k, c) if inside else np.inf
+    fle = links[j, L_KE] * d
+    fse = _spring(fle, d, dm, fem, links[j, L_EKU], plastic)
+    fe = max(fse + links[j, L_CE] * ve, floor) if hit else 0.0
+    fm_ = links[j, L_KM] * (xe - xb) + links[j, L_CM] * (ve - vb)
+    return ff, fe, fm_, min(k, c) if inside else np.inf, fl, fle
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -60,7 +89,7 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
     coef : (n_sets, 10 + 4 H)
         The front structure's record (as in
         :func:`~crashlpm.models.kernel_twovehicle.pack_elements`).
-    links : (n_sets, 5)
+    links : (n_sets, 7)
         Columns ``L_*``.
     body : (3, n_sets)
         Rows ``B_*``.
@@ -68,23 +97,28 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
         Body's and engine's reference x, v, a; objective weights.
     fopt : (3,)
         ``gate``, ``floor``, ``dt``.
-    iopt : (5,)
-        ``scheme``, ``n``, ``store``, ``nterm``, ``H``.
-    out : (9, n or 1, n_sets); terms : (2, 4, n_sets); track : (4, n_sets)
+    iopt : (6,)
+        ``scheme``, ``n``, ``store``, ``nterm``, ``H``, ``plastic``.
+    out : (9, n or 1, n_sets); terms : (2, 4, n_sets); track : (7, n_sets)
         Written in place (rows ``O_*``, ``T_*``).
     """
     ns = coef.shape[0]
     gate, floor, dt = fopt[F_GATE], fopt[F_FLOOR], fopt[F_DT]
     scheme, n, store, nterm, nh = iopt[0], iopt[1], iopt[2], iopt[3], iopt[4]
+    plastic = iopt[I_PLASTIC]
     ib, ie = body[B_IB], body[B_IE]
     st = np.zeros((9, ns))
     xb, vb, ab, xe, ve, ae, FF, FE, FM = (st[0], st[1], st[2], st[3], st[4], st[5], st[6],
                                          st[7], st[8])
+    # largest deformations reached and the loading-curve spring forces there
+    hist = np.zeros((4, ns))
+    XM, SM, DM, EM = hist[0], hist[1], hist[2], hist[3]
     kb = np.zeros((4, 4, ns))   # RK4 stage slopes: (stage, [vb, ab, ve, ae])
     for j in range(ns):
         vb[j] = body[B_V0, j]
         ve[j] = body[B_V0, j]
-        ff, fe, fm, raw = _forces(coef, links, nh, j, 0.0, vb[j], 0.0, ve[j], gate, floor)
+        ff, fe, fm, raw, fl, fle = _forces(coef, links, nh, j, 0.0, vb[j], 0.0, ve[j], gate,
+                                           floor, plastic, 0.0, 0.0, 0.0, 0.0)
         ab[j] = (fm - ff) * ib[j]
         ae[j] = -(fe + fm) * ie[j]
         FF[j], FE[j], FM[j] = ff, fe, fm
@@ -112,7 +146,9 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
                         V1 = vb[j] + c * kb[stg - 1, 1, j]
                         X2 = xe[j] + c * kb[stg - 1, 2, j]
                         V2 = ve[j] + c * kb[stg - 1, 3, j]
-                    ff, fe, fm, raw = _forces(coef, links, nh, j, X1, V1, X2, V2, gate, floor)
+                    ff, fe, fm, raw, fl, fle = _forces(coef, links, nh, j, X1, V1, X2, V2,
+                                                       gate, floor, plastic, XM[j], SM[j],
+                                                       DM[j], EM[j])
                     a1 = (fm - ff) * ib[j]
                     a2 = -(fe + fm) * ie[j]
                     if scheme == RK4:
@@ -130,8 +166,9 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
                                                + kb[3, 2, j])
                             nv2 = ve[j] + s * (kb[0, 3, j] + 2 * kb[1, 3, j] + 2 * kb[2, 3, j]
                                                + kb[3, 3, j])
-                            ff, fe, fm, raw = _forces(coef, links, nh, j, nx1, nv1, nx2, nv2,
-                                                      gate, floor)
+                            ff, fe, fm, raw, fl, fle = _forces(
+                                coef, links, nh, j, nx1, nv1, nx2, nv2, gate, floor, plastic,
+                                XM[j], SM[j], DM[j], EM[j])
                             xb[j], vb[j], xe[j], ve[j] = nx1, nv1, nx2, nv2
                             ab[j] = (fm - ff) * ib[j]
                             ae[j] = -(fe + fm) * ie[j]
@@ -146,6 +183,13 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
                     if scheme != RK4 or stg == 3:
                         FF[j], FE[j], FM[j] = ff, fe, fm
                         track[T_KCMIN, j] = min(track[T_KCMIN, j], raw)
+                        # an accepted state: a new largest deformation moves the
+                        # unloading line's corner
+                        if xb[j] >= XM[j]:
+                            XM[j], SM[j] = xb[j], fl
+                        d = xe[j] - links[j, L_GAP]
+                        if d >= DM[j]:
+                            DM[j], EM[j] = d, fle
         t = i * dt
         for b in range(2):
             w = wts[b, i]
@@ -180,23 +224,29 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
                 out[O_AE, r, j] = ae[j]
                 out[O_FE, r, j] = FE[j]
                 out[O_FM, r, j] = FM[j]
+    for j in range(ns):
+        track[T_FMAX, j] = SM[j]
+        track[T_EDMAX, j] = DM[j]
+        track[T_EFMAX, j] = EM[j]
 
 
 def run_body_engine(front, links, body, ref, wts, *, scheme: int, gate: float, floor: float,
-                    dt: float, n: int, store: bool, nterm: int = 4):
+                    dt: float, n: int, store: bool, nterm: int = 4, plastic: bool = False):
     """Call :func:`be_kernel` with fresh outputs; ``front`` is the front structure's
-    :class:`~crashlpm.models.elements.ElementCoefficients`."""
+    :class:`~crashlpm.models.elements.ElementCoefficients`, ``links`` ``(n_sets, 7)``
+    (columns ``L_*``; the unloading columns are read only when ``plastic``)."""
     coef = pack_elements(front, front)
     r = coef.shape[1] // 2
     coef = np.ascontiguousarray(coef[:, :r])
     ns = coef.shape[0]
     out = np.zeros((9, n if store else 1, ns))
     terms = np.zeros((2, 4, ns))
-    track = np.zeros((4, ns))
+    track = np.zeros((7, ns))
     c = np.ascontiguousarray
     be_kernel(coef, c(links, dtype=np.float64), c(body, dtype=np.float64),
               c(ref, dtype=np.float64), c(wts, dtype=np.float64),
               np.array([gate, floor, dt], dtype=np.float64),
-              np.array([scheme, n, int(bool(store)), nterm, (r - 10) // 4], dtype=np.int64),
+              np.array([scheme, n, int(bool(store)), nterm, (r - 10) // 4, int(bool(plastic))],
+                       dtype=np.int64),
               out, terms, track)
     return out, terms, track

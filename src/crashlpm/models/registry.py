@@ -52,7 +52,7 @@ MODEL_OPTIONS: dict[str, tuple[str, ...]] = {
                  "segments", "rate"),
     "two-vehicle": ("variant", "breakpoints", "contact"),
     "double-smd": ("contact", "unloading"),
-    "body-engine": ("variant", "breakpoints", "engine_fraction", "contact"),
+    "body-engine": ("variant", "breakpoints", "engine_fraction", "contact", "unloading"),
 }
 
 
@@ -146,6 +146,8 @@ def infer_options(name: str, names) -> dict[str, Any]:
             out["variant"] = "linear"
         if "ef" in names:
             out["engine_fraction"] = None
+        if names:
+            out["unloading"] = "plastic" if "ku" in names else None
     return out
 
 
