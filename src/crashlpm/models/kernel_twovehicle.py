@@ -31,13 +31,20 @@ fronts (each ``c u' = -S(u)``, no force) no longer overlap, and touch again
 when they do; while apart ``F = 0`` and each front recovers on its own.
 Bilateral contact keeps the node closed and lets ``F`` pull.
 
-Layout: each set's coefficients (both elements) are one contiguous record,
-``coef (n_sets, 2 R)``, read with interleaved loads, and each state is its
-own array. The fused loop then touches few distinct objects, so LLVM tells
-them apart with a few run-time checks and vectorises it; with one row per
-coefficient (the one-vehicle kernel's layout) it needed hundreds of checks
-and stayed scalar. Inputs are packed in named
-arrays (see :func:`run_two_vehicle`); one signature, float64, C-contiguous,
+Layout: the generic path reads each set's coefficients (both elements) as
+one contiguous record, ``coef (n_sets, 2 R)``. The fused Euler/Verlet path
+(elements without clamp or cubic term, at most two hinges: calibration's
+case) reads one row per coefficient, ``lean (24, n_sets)``, and runs each
+step as three passes over the population: the bullet's element, the
+target's element, then the node and the state. LLVM vectorises a loop only
+when it can tell its arrays apart with at most 128 run-time overlap checks
+(about one per written array times every other array); one pass over
+everything (24 coefficient rows, 8 states) needs over 200 and stays scalar,
+while each of the three passes needs under 100 and runs four sets per
+instruction. The node pass takes one division for the two free-recovery
+steps and one for the node step and its rate (the reciprocal of the
+product of the denominators). Inputs are packed in named arrays (see
+:func:`run_two_vehicle`); one signature, float64, C-contiguous,
 cached. Same schemes as :mod:`crashlpm.models.kernel_sdof`. Not public.
 """
 
@@ -55,8 +62,9 @@ F_GATE, F_FLOOR, F_DT = range(3)
 I_SCHEME, I_N, I_STORE, I_NTERM, I_HINGES, I_FUSED = range(6)
 #: rows of ``out``: alpha, alpha', alpha'', F, ub, ut
 O_X, O_V, O_A, O_F, O_UB, O_UT = range(6)
-#: rows of ``track``: max alpha, min raw k/c in contact, max ub, max ut
-T_XMAX, T_KCMIN, T_UBMAX, T_UTMAX = range(4)
+#: rows of ``track``: max alpha, min raw k/c in contact, max ub, max ut, max rates
+#: of the bullet's and the target's dampers
+T_XMAX, T_KCMIN, T_UBMAX, T_UTMAX, T_RBMAX, T_RTMAX = range(6)
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
@@ -150,8 +158,8 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
         Per set, the bullet's then the target's element: ``LIN_ROWS`` of
         :class:`~crashlpm.models.elements.ElementCoefficients`, then the
         ``H`` hinges of ``hk``, ``hb``, ``hc``, ``hw``.
-    lean : (n_sets, 24)
-        The fused path's record (elements without clamp or cubic term, two
+    lean : (24, n_sets)
+        The fused path's rows (elements without clamp or cubic term, two
         hinges): per line of the bullet's k, c, then the target's k, c, its
         value at zero, first slope, two slope changes and two hinges.
         Ignored unless ``iopt[I_FUSED]``.
@@ -166,7 +174,7 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
         ``H``, ``fused`` (1: ``lean`` holds the elements, Euler or Verlet).
     out : (6, n or 1, n_sets)
         Rows ``O_*`` (written in place; the last state when ``store`` is 0).
-    terms : (2, 4, n_sets), track : (4, n_sets)
+    terms : (2, 4, n_sets), track : (6, n_sets)
         Objective sums per car and rows ``T_*``, in place.
     """
     ns = coef.shape[0]
@@ -204,10 +212,44 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
     nst = 4 if scheme == RK4 else 1
     ver = 1.0 if scheme == VERLET else 0.0
     ninf = floor == -np.inf
+    L0, L1, L2, L3, L4, L5 = lean[0], lean[1], lean[2], lean[3], lean[4], lean[5]
+    L6, L7, L8, L9, L10, L11 = lean[6], lean[7], lean[8], lean[9], lean[10], lean[11]
+    L12, L13, L14, L15, L16, L17 = lean[12], lean[13], lean[14], lean[15], lean[16], lean[17]
+    L18, L19, L20, L21, L22, L23 = lean[18], lean[19], lean[20], lean[21], lean[22], lean[23]
+    # the fused passes' element quantities, one allocation each (distinct objects)
+    SB = np.empty(ns)
+    KB = np.empty(ns)
+    CB = np.empty(ns)
+    ST = np.empty(ns)
+    KT = np.empty(ns)
+    CT = np.empty(ns)
+    RW = np.empty(ns)
+    xmax, ubmax, utmax = track[T_XMAX], track[T_UBMAX], track[T_UTMAX]
+    rbmax, rtmax = track[T_RBMAX], track[T_RTMAX]
     for i in range(n):
         if i > 0 and fused:
-            # fused Euler/Verlet step, the body of _series written out flat (numba
-            # leaves nested inlined calls as calls, which stop the vectoriser)
+            # fused Euler/Verlet step in three passes over the population, each
+            # few enough arrays for LLVM to vectorise it (see the module docstring)
+            for j in range(ns):
+                uj = ub[j]
+                k_, dk = _lean2(uj, L0[j], L1[j], L2[j], L3[j], L4[j], L5[j])
+                c_, _ = _lean2(rb[j], L6[j], L7[j], L8[j], L9[j], L10[j], L11[j])
+                SB[j] = max(k_, 0.0) * uj
+                KB[j] = max((k_ + dk * uj) if k_ > 0.0 else 0.0, 0.0)
+                CB[j] = max(c_, 0.0)
+                RW[j] = min(k_, c_)
+                ubmax[j] = max(ubmax[j], uj)
+                rbmax[j] = max(rbmax[j], rb[j])
+            for j in range(ns):
+                uj = ut[j]
+                k_, dk = _lean2(uj, L12[j], L13[j], L14[j], L15[j], L16[j], L17[j])
+                c_, _ = _lean2(rt[j], L18[j], L19[j], L20[j], L21[j], L22[j], L23[j])
+                ST[j] = max(k_, 0.0) * uj
+                KT[j] = max((k_ + dk * uj) if k_ > 0.0 else 0.0, 0.0)
+                CT[j] = max(c_, 0.0)
+                RW[j] = min(RW[j], min(k_, c_))
+                utmax[j] = max(utmax[j], uj)
+                rtmax[j] = max(rtmax[j], rt[j])
             for j in range(ns):
                 xj = x[j]
                 vj = v[j]
@@ -216,43 +258,42 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
                 vs = vj + aj * dt
                 uj = ub[j]
                 tj = ut[j]
-                kb_, dkb = _lean2(uj, lean[j, 0], lean[j, 1], lean[j, 2], lean[j, 3],
-                                  lean[j, 4], lean[j, 5])
-                cbr, _ = _lean2(rb[j], lean[j, 6], lean[j, 7], lean[j, 8], lean[j, 9],
-                                lean[j, 10], lean[j, 11])
-                kt_, dkt = _lean2(tj, lean[j, 12], lean[j, 13], lean[j, 14], lean[j, 15],
-                                  lean[j, 16], lean[j, 17])
-                ctr, _ = _lean2(rt[j], lean[j, 18], lean[j, 19], lean[j, 20], lean[j, 21],
-                                lean[j, 22], lean[j, 23])
-                sb = max(kb_, 0.0) * uj
-                kb = max((kb_ + dkb * uj) if kb_ > 0.0 else 0.0, 0.0)
-                st = max(kt_, 0.0) * tj
-                kt = max((kt_ + dkt * tj) if kt_ > 0.0 else 0.0, 0.0)
-                dcb = max(cbr, 0.0)
-                dct = max(ctr, 0.0)
+                sb = SB[j]
+                kb = KB[j]
+                st = ST[j]
+                kt = KT[j]
+                dcb = CB[j]
+                dct = CT[j]
                 db = dcb + dt * kb
                 dd = dct + dt * kt
-                ob = -dt * sb / db if db > 0.0 else -uj
-                ot = -dt * st / dd if dd > 0.0 else -tj
+                pb = db if db > 0.0 else 1.0
+                pd = dd if dd > 0.0 else 1.0
+                r2 = dt / (pb * pd)
+                ob = -sb * pd * r2 if db > 0.0 else -uj
+                ot = -st * pb * r2 if dd > 0.0 else -tj
                 touch = ((xs >= uj + ob + tj + ot) | ninf) & (xs >= gate)
                 d = xs - uj - tj
                 den = dcb + dct + dt * (kb + kt)
-                du = (dt * (st - sb) + (dt * kt + dct) * d) / den if den > 0.0 else 0.5 * d
+                cs = dcb + dct
+                pn = den if den > 0.0 else 1.0
+                pc = cs if cs > 0.0 else 1.0
+                r3 = 1.0 / (pn * pc)
+                du = (dt * (st - sb) + (dt * kt + dct) * d) * pc * r3 if den > 0.0 else 0.5 * d
                 nb = uj + du
                 sbn = sb + kb * du
                 stn = st + kt * (d - du)
-                cs = dcb + dct
-                rbn = (stn - sbn + dct * vs) / cs if cs > 0.0 else du * rdt
+                rbn = (stn - sbn + dct * vs) * pn * r3 if cs > 0.0 else du * rdt
                 f = sbn + dcb * rbn if cs > 0.0 else (0.5 * (sbn + stn) if kb + kt > 0.0
                                                       else 0.0)
                 f = max(f, floor) if touch else 0.0
-                raw = min(min(kb_, kt_), min(cbr, ctr)) if touch else np.inf
+                raw = RW[j] if touch else np.inf
                 an = -f * minv[j]
                 ub[j] = nb if touch else uj + ob
                 ut[j] = (xs - nb) if touch else tj + ot
                 rb[j] = rbn if touch else ob * rdt
                 rt[j] = (vs - rbn) if touch else ot * rdt
                 kc[j] = min(kc[j], raw)
+                xmax[j] = max(xmax[j], xs)
                 v[j] = vj + hd * (aj + an) if ver > 0.0 else vs
                 x[j] = xs
                 a[j] = an
@@ -328,11 +369,15 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
             else:
                 for j in range(ns):
                     ta[j] += w * abs(ar - g[j] * a[j])
-        xmax, ubmax, utmax = track[T_XMAX], track[T_UBMAX], track[T_UTMAX]
-        for j in range(ns):
-            xmax[j] = max(xmax[j], x[j])
-            ubmax[j] = max(ubmax[j], ub[j])
-            utmax[j] = max(utmax[j], ut[j])
+        # (the fused passes keep the maxima: of x at the new state, of the node at
+        # the state they start from; the last state's node is added after the loop)
+        if not (fused and i > 0):
+            for j in range(ns):
+                xmax[j] = max(xmax[j], x[j])
+                ubmax[j] = max(ubmax[j], ub[j])
+                utmax[j] = max(utmax[j], ut[j])
+                rbmax[j] = max(rbmax[j], rb[j])
+                rtmax[j] = max(rtmax[j], rt[j])
         if store or i == n - 1:
             row = i if store else 0
             for j in range(ns):
@@ -344,6 +389,11 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
                 out[O_UT, row, j] = ut[j]
     for j in range(ns):
         track[T_KCMIN, j] = kc[j]
+        if fused and n > 1:
+            ubmax[j] = max(ubmax[j], ub[j])
+            utmax[j] = max(utmax[j], ut[j])
+            rbmax[j] = max(rbmax[j], rb[j])
+            rtmax[j] = max(rtmax[j], rt[j])
 
 
 def pack_elements(cb, ct) -> np.ndarray:
@@ -353,13 +403,16 @@ def pack_elements(cb, ct) -> np.ndarray:
     ns = cb.n_sets
     hinges = max(2, cb.hk.shape[0], ct.hk.shape[0])
     r = 10 + 4 * hinges
-    out = np.empty((ns, 2 * r))
+    out = np.zeros((ns, 2 * r))
     for e, coef in enumerate((cb, ct)):
-        k = hinges - coef.hk.shape[0]
-        z = np.zeros((k, ns))
-        inf = np.full((k, ns), np.inf)
-        out[:, e * r:(e + 1) * r] = np.vstack([coef.lin, coef.hk, z, coef.hb, inf, coef.hc,
-                                               z, coef.hw, inf]).T
+        o = e * r
+        q = coef.hk.shape[0]
+        out[:, o:o + 10] = coef.lin.T
+        for g, rows in enumerate((coef.hk, coef.hb, coef.hc, coef.hw)):
+            c = o + 10 + g * hinges
+            out[:, c:c + q] = rows.T
+            if g % 2:  # hinge positions of the missing hinges: +inf
+                out[:, c + q:c + hinges] = np.inf
     return out
 
 
@@ -372,19 +425,18 @@ def _leanable(a) -> bool:
 
 
 def pack_lean(cb, ct) -> np.ndarray:
-    """``(n_sets, 24)`` records of the fused path (see :func:`tv_kernel`)."""
+    """``(24, n_sets)`` rows of the fused path (see :func:`tv_kernel`)."""
     ns = cb.n_sets
-    out = np.zeros((ns, 24))
+    out = np.zeros((24, ns))
     for e, a in enumerate((cb, ct)):
-        k = 2 - a.hk.shape[0]
+        q = a.hk.shape[0]
         for ln, (r, hd, hb) in enumerate(((0, a.hk, a.hb), (5, a.hc, a.hw))):
-            col = 12 * e + 6 * ln
-            out[:, col] = a.lin[r]
-            out[:, col + 1] = a.lin[r + 1]
-            d = np.vstack([hd, np.zeros((k, ns))])
-            b = np.vstack([hb, np.full((k, ns), np.inf)])
-            out[:, col + 2], out[:, col + 3] = d[0], d[1]
-            out[:, col + 4], out[:, col + 5] = b[0], b[1]
+            row = 12 * e + 6 * ln
+            out[row] = a.lin[r]
+            out[row + 1] = a.lin[r + 1]
+            out[row + 2:row + 2 + q] = hd
+            out[row + 4:row + 4 + q] = hb
+            out[row + 4 + q:row + 6] = np.inf
     return out
 
 
@@ -395,10 +447,10 @@ def run_two_vehicle(cb, ct, body, ref, wts, *, scheme: int, gate: float, floor: 
     coef = pack_elements(cb, ct)
     ns = coef.shape[0]
     fused = int(scheme != RK4 and _leanable(cb) and _leanable(ct))
-    lean = pack_lean(cb, ct) if fused else np.zeros((ns, 24))
+    lean = pack_lean(cb, ct) if fused else np.zeros((24, ns))
     out = np.zeros((6, n if store else 1, ns))
     terms = np.zeros((2, 4, ns))
-    track = np.zeros((4, ns))
+    track = np.zeros((6, ns))
     c = np.ascontiguousarray
     tv_kernel(coef, lean, c(body, dtype=np.float64), c(ref, dtype=np.float64),
               c(wts, dtype=np.float64), np.array([gate, floor, dt], dtype=np.float64),

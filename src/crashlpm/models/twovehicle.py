@@ -47,7 +47,7 @@ from ..errors import InputError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .kernel_twovehicle import T_UBMAX, T_UTMAX, run_two_vehicle
+from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
 from .params import ParameterSpec
 from .stability import R_CT, R_KT, Part, energy_reach, series, series_reach, tangents
 
@@ -145,9 +145,10 @@ class TwoVehicleModel(Model):
         if run is None:
             # each front only as far as the other can push back (one force in series)
             xb, xt = series_reach(cb, ct, "k", top)
-        else:
+            wb, wt = series_reach(cb, ct, "c", vc)
+        else:  # the range the run met (this runs after every population of a calibration)
             xb, xt = track[T_UBMAX], track[T_UTMAX]
-        wb, wt = series_reach(cb, ct, "c", vc)
+            wb, wt = track[T_RBMAX], track[T_RTMAX]
         Tb = tangents(cb, 0.0, xb, vlo, wb)
         Tt = tangents(ct, 0.0, xt, vlo, wt)
         ks = series(Tb[R_KT], Tt[R_KT])
