@@ -194,6 +194,11 @@ def _shared_space(model, cases: list[_Case], bounds, fixed, free_line_ends) -> P
             if s.end_of is None or s.name.rstrip("0123456789") not in ("x", "v"):
                 continue
             fixed_all[s.name] = float(big_x if s.end_of == "max_crush" else big_v)
+    if not free_line_ends and callable(getattr(model, "line_ends", None)):
+        # a family that fixes its lines' ends itself (two vehicles: each car's share)
+        fixed_all.update(model.line_ends(
+            mutual_crush_m=big_x,
+            closing_speed_mps=max(c.test.speed_mps + (c.test.speed2_mps or 0.0) for c in cases)))
     for c in cases:  # the restraint's ends of each test (occupant): the largest
         for k, v in dict(c.test.fixed or {}).items():
             fixed_all[k] = max(float(v), fixed_all.get(k, -math.inf))
@@ -299,6 +304,7 @@ def calibrate_tests(
         else MultiProblem(problems, test_weights)
     if progress is not None:
         problem.progress = progress
+    settings = _family_settings(model, optimizer, settings)
     start = time.perf_counter()
     out = _fit.run_optimizer(problem, optimizer, seed=seed, settings=dict(settings or {}),
                         polish_settings=dict(polish_settings or {}))
@@ -375,6 +381,19 @@ def calibrate_tests(
         data["warnings"] = data["warnings"] + ens.get("ensemble_warnings", [])
         data.pop("ensemble_warnings", None)
     return Fit.from_dict(data)
+
+
+def _family_settings(model, optimizer: str, settings) -> dict[str, Any]:
+    """``settings`` with the model family's own defaults (``model.fit_settings``) for
+    ``optimizer`` added where neither spelling of the key is given."""
+    from .settings import DEPRECATED
+
+    out = dict(settings or {})
+    old = {new: o for o, new in DEPRECATED.get(optimizer, {}).items()}
+    for k, v in (getattr(model, "fit_settings", None) or {}).get(optimizer, {}).items():
+        if k not in out and old.get(k) not in out:
+            out[k] = v
+    return out
 
 
 def _second_body(data: dict, first: _Case, run0: dict) -> None:

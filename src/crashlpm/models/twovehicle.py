@@ -38,6 +38,7 @@ moving away, a rear impact); the closing speed must be positive.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -78,6 +79,15 @@ class TwoVehicleModel(Model):
     body_names: ClassVar[tuple[str, ...]] = ("bullet", "target")
     second_mass: ClassVar[str | None] = "the target vehicle's mass"
     second_speed: ClassVar[bool] = True
+    #: calibration's default search budget, by optimizer (a user's settings win):
+    #: see docs/models.md for the cost against the budget on NHTSA test 7292 and on
+    #: the vehicle-to-vehicle reference
+    fit_settings: ClassVar[dict[str, dict[str, Any]]] = {
+        "de": {"pop_size": 100, "max_generations": 150}}
+    #: each car's share of the mutual crush and of the closing speed at which its
+    #: lines end at calibration (the fronts carry one force; a test does not say
+    #: how its crush splits)
+    LINE_END_SHARE: ClassVar[float] = 0.5
 
     def __post_init__(self) -> None:
         if self.variant not in ("piecewise", "linear", "cubic"):
@@ -105,6 +115,22 @@ class TwoVehicleModel(Model):
         if self.variant == "piecewise":
             opts["breakpoints"] = int(self.breakpoints)
         return opts
+
+    def line_ends(self, *, mutual_crush_m: float, closing_speed_mps: float) -> dict[str, float]:
+        """Fixed ends of each car's piecewise lines at calibration: the last crush
+        breakpoint (``bx3``, ``tx3`` with two interior breakpoints) at its share
+        :data:`LINE_END_SHARE` of the test's mutual crush, the last rate
+        breakpoint (``bv3``, ``tv3``) at that share of the closing speed (both
+        fronts' rates add up to it). The lines extrapolate beyond their ends, so
+        a car that takes more than its share is not cut off. Empty for linear and
+        cubic elements."""
+        out = {}
+        for s in self.specs:
+            if s.end_of == "max_crush" and math.isfinite(mutual_crush_m) and mutual_crush_m > 0:
+                out[s.name] = self.LINE_END_SHARE * float(mutual_crush_m)
+            elif s.end_of == "impact_speed" and closing_speed_mps > 0:
+                out[s.name] = self.LINE_END_SHARE * float(closing_speed_mps)
+        return out
 
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
