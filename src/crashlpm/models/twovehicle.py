@@ -83,11 +83,11 @@ class TwoVehicleModel(Model):
     #: see docs/models.md for the cost against the budget on NHTSA test 7292 and on
     #: the vehicle-to-vehicle reference
     fit_settings: ClassVar[dict[str, dict[str, Any]]] = {
-        "de": {"pop_size": 100, "max_generations": 150}}
+        "de": {"pop_size": 150, "max_generations": 150}}
     #: each car's share of the mutual crush and of the closing speed at which its
     #: lines end at calibration (the fronts carry one force; a test does not say
     #: how its crush splits)
-    LINE_END_SHARE: ClassVar[float] = 0.5
+    LINE_END_SHARE: ClassVar[float] = 1.0
 
     def __post_init__(self) -> None:
         if self.variant not in ("piecewise", "linear", "cubic"):
