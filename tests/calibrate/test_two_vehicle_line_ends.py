@@ -11,14 +11,14 @@ from crashlpm.models import get_model
 from crashlpm.signals.integrate import Kinematics
 
 
-def test_each_car_ends_its_lines_at_its_share_of_the_mutual_crush_and_closing_speed():
+def test_each_car_ends_its_lines_at_the_mutual_crush_and_the_closing_speed():
     m = get_model("two-vehicle")
     ends = m.line_ends(mutual_crush_m=1.2, closing_speed_mps=20.0)
-    assert ends == {"bx3": 0.6, "bv3": 10.0, "tx3": 0.6, "tv3": 10.0}
+    assert ends == {"bx3": 1.2, "bv3": 20.0, "tx3": 1.2, "tv3": 20.0}
     assert get_model("two-vehicle", variant="linear").line_ends(
         mutual_crush_m=1.2, closing_speed_mps=20.0) == {}
     assert m.line_ends(mutual_crush_m=float("nan"), closing_speed_mps=20.0) == {
-        "bv3": 10.0, "tv3": 10.0}
+        "bv3": 20.0, "tv3": 20.0}
 
 
 def test_family_budget_fills_only_what_the_user_left_out():
@@ -46,5 +46,5 @@ def test_fit_fixes_the_line_ends_and_searches_the_rest():
     space = fit.to_dict()["space"]
     assert len(space["free"]) == 24
     cm = fit.metrics_test["max_crush_m"]
-    assert space["fixed"]["bx3"] == pytest.approx(0.5 * cm)
-    assert space["fixed"]["tv3"] == pytest.approx(7.5)
+    assert space["fixed"]["bx3"] == pytest.approx(cm)
+    assert space["fixed"]["tv3"] == pytest.approx(15.0)

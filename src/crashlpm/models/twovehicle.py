@@ -84,9 +84,9 @@ class TwoVehicleModel(Model):
     #: the vehicle-to-vehicle reference
     fit_settings: ClassVar[dict[str, dict[str, Any]]] = {
         "de": {"pop_size": 150, "max_generations": 150}}
-    #: each car's share of the mutual crush and of the closing speed at which its
-    #: lines end at calibration (the fronts carry one force; a test does not say
-    #: how its crush splits)
+    #: where each car's lines end at calibration, as a share of the test's mutual
+    #: crush and closing speed: 1, since a car's own crush and rate never exceed
+    #: them (on the vehicle-to-vehicle reference a half share predicted no better)
     LINE_END_SHARE: ClassVar[float] = 1.0
 
     def __post_init__(self) -> None:
@@ -118,12 +118,11 @@ class TwoVehicleModel(Model):
 
     def line_ends(self, *, mutual_crush_m: float, closing_speed_mps: float) -> dict[str, float]:
         """Fixed ends of each car's piecewise lines at calibration: the last crush
-        breakpoint (``bx3``, ``tx3`` with two interior breakpoints) at its share
-        :data:`LINE_END_SHARE` of the test's mutual crush, the last rate
-        breakpoint (``bv3``, ``tv3``) at that share of the closing speed (both
-        fronts' rates add up to it). The lines extrapolate beyond their ends, so
-        a car that takes more than its share is not cut off. Empty for linear and
-        cubic elements."""
+        breakpoint (``bx3``, ``tx3`` with two interior breakpoints) at the test's
+        mutual crush, the last rate breakpoint (``bv3``, ``tv3``) at the closing
+        speed (times :data:`LINE_END_SHARE`). No breakpoint a car's own crush or
+        rate can reach is cut off, and the lines extrapolate beyond their ends.
+        Empty for linear and cubic elements."""
         out = {}
         for s in self.specs:
             if s.end_of == "max_crush" and math.isfinite(mutual_crush_m) and mutual_crush_m > 0:
