@@ -30,6 +30,7 @@ def test_family_budget_fills_only_what_the_user_left_out():
     assert "max_generations" not in _family_settings(m, "de", {"maxiter": 7})
     assert _family_settings(m, "cmaes", {}) == {}
     assert _family_settings(get_model("kelvin-linear"), "de", {}) == {}
+    assert _family_settings(get_model("two-vehicle", variant="linear"), "de", {}) == {}
 
 
 def test_fit_fixes_the_line_ends_and_searches_the_rest():

@@ -79,11 +79,6 @@ class TwoVehicleModel(Model):
     body_names: ClassVar[tuple[str, ...]] = ("bullet", "target")
     second_mass: ClassVar[str | None] = "the target vehicle's mass"
     second_speed: ClassVar[bool] = True
-    #: calibration's default search budget, by optimizer (a user's settings win):
-    #: see docs/models.md for the cost against the budget on NHTSA test 7292 and on
-    #: the vehicle-to-vehicle reference
-    fit_settings: ClassVar[dict[str, dict[str, Any]]] = {
-        "de": {"pop_size": 150, "max_generations": 150}}
     #: where each car's lines end at calibration, as a share of the test's mutual
     #: crush and closing speed: 1, since a car's own crush and rate never exceed
     #: them (on the vehicle-to-vehicle reference a half share predicted no better)
@@ -115,6 +110,17 @@ class TwoVehicleModel(Model):
         if self.variant == "piecewise":
             opts["breakpoints"] = int(self.breakpoints)
         return opts
+
+    @property
+    def fit_settings(self) -> dict[str, dict[str, Any]]:
+        """Calibration's default search, by optimizer (a user's settings win): for the
+        piecewise fronts (24 free parameters with the line ends fixed) DE with 150
+        sets for 150 generations, see docs/models.md for the cost against the
+        budget on NHTSA test 7292 and on the vehicle-to-vehicle reference; the
+        optimizer's own defaults for the linear and cubic fronts."""
+        if self.variant != "piecewise":
+            return {}
+        return {"de": {"pop_size": 150, "max_generations": 150}}
 
     def line_ends(self, *, mutual_crush_m: float, closing_speed_mps: float) -> dict[str, float]:
         """Fixed ends of each car's piecewise lines at calibration: the last crush
