@@ -38,6 +38,7 @@ moving away, a rear impact); the closing speed must be positive.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -47,7 +48,7 @@ from ..errors import InputError
 from .base import Model, Prepared
 from .elements import Element
 from .kelvin import contact_limits
-from .kernel_twovehicle import T_UBMAX, T_UTMAX, run_two_vehicle
+from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
 from .params import ParameterSpec
 from .stability import R_CT, R_KT, Part, energy_reach, series, series_reach, tangents
 
@@ -78,6 +79,10 @@ class TwoVehicleModel(Model):
     body_names: ClassVar[tuple[str, ...]] = ("bullet", "target")
     second_mass: ClassVar[str | None] = "the target vehicle's mass"
     second_speed: ClassVar[bool] = True
+    #: where each car's lines end at calibration, as a share of the test's mutual
+    #: crush and closing speed: 1, since a car's own crush and rate never exceed
+    #: them (on the vehicle-to-vehicle reference a half share predicted no better)
+    LINE_END_SHARE: ClassVar[float] = 1.0
 
     def __post_init__(self) -> None:
         if self.variant not in ("piecewise", "linear", "cubic"):
@@ -105,6 +110,32 @@ class TwoVehicleModel(Model):
         if self.variant == "piecewise":
             opts["breakpoints"] = int(self.breakpoints)
         return opts
+
+    @property
+    def fit_settings(self) -> dict[str, dict[str, Any]]:
+        """Calibration's default search, by optimizer (a user's settings win): for the
+        piecewise fronts (24 free parameters with the line ends fixed) DE with 150
+        sets for 150 generations, see docs/models.md for the cost against the
+        budget on NHTSA test 7292 and on the vehicle-to-vehicle reference; the
+        optimizer's own defaults for the linear and cubic fronts."""
+        if self.variant != "piecewise":
+            return {}
+        return {"de": {"pop_size": 150, "max_generations": 150}}
+
+    def line_ends(self, *, mutual_crush_m: float, closing_speed_mps: float) -> dict[str, float]:
+        """Fixed ends of each car's piecewise lines at calibration: the last crush
+        breakpoint (``bx3``, ``tx3`` with two interior breakpoints) at the test's
+        mutual crush, the last rate breakpoint (``bv3``, ``tv3``) at the closing
+        speed (times :data:`LINE_END_SHARE`). No breakpoint a car's own crush or
+        rate can reach is cut off, and the lines extrapolate beyond their ends.
+        Empty for linear and cubic elements."""
+        out = {}
+        for s in self.specs:
+            if s.end_of == "max_crush" and math.isfinite(mutual_crush_m) and mutual_crush_m > 0:
+                out[s.name] = self.LINE_END_SHARE * float(mutual_crush_m)
+            elif s.end_of == "impact_speed" and closing_speed_mps > 0:
+                out[s.name] = self.LINE_END_SHARE * float(closing_speed_mps)
+        return out
 
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
@@ -145,9 +176,10 @@ class TwoVehicleModel(Model):
         if run is None:
             # each front only as far as the other can push back (one force in series)
             xb, xt = series_reach(cb, ct, "k", top)
-        else:
+            wb, wt = series_reach(cb, ct, "c", vc)
+        else:  # the range the run met (this runs after every population of a calibration)
             xb, xt = track[T_UBMAX], track[T_UTMAX]
-        wb, wt = series_reach(cb, ct, "c", vc)
+            wb, wt = track[T_RBMAX], track[T_RTMAX]
         Tb = tangents(cb, 0.0, xb, vlo, wb)
         Tt = tangents(ct, 0.0, xt, vlo, wt)
         ks = series(Tb[R_KT], Tt[R_KT])
