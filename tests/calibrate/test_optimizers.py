@@ -20,6 +20,7 @@ from calib_helpers import CASES, model_of, nsse, pulses, sim_kwargs
 
 from crashlpm.calibrate import OPTIMIZERS, calibrate
 from crashlpm.calibrate.optimizers import DEFAULTS, optimizer_settings
+from crashlpm.calibrate.settings import STAGE_DEFAULTS
 from crashlpm.errors import InputError
 
 # these tests are about the search and the fit; the ensemble (tested in
@@ -82,7 +83,10 @@ def test_polish_stages_are_recorded_and_never_worsen():
     assert res.cost == min(s["cost"] for s in res.stages)
     assert sum(s["nfev"] for s in res.stages) == res.nfev
     assert res.settings[0]["max_generations"] == 10
-    assert {k: res.settings[1][k] for k in DEFAULTS["lsq"]} == DEFAULTS["lsq"]
+    # a polish's own defaults: two starts to tol 1e-6 (STAGE_DEFAULTS), the rest lsq's
+    polish = {**DEFAULTS["lsq"], **STAGE_DEFAULTS["polish"]["lsq"]}
+    assert {k: res.settings[1][k] for k in DEFAULTS["lsq"]} == polish
+    assert res.stages[1]["starts"] in (1, 2)  # a second start only where one lies apart
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")

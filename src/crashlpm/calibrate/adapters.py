@@ -16,6 +16,9 @@ name    library                          mapping
 ``de``  scipy ``differential_evolution`` pop_size -> popsize = pop_size / dim
                                          when it divides, otherwise an initial
                                          Latin hypercube of pop_size sets;
+                                         init = pulse: a population around the
+                                         test's own force-crush curve
+                                         (:mod:`crashlpm.calibrate.start`);
                                          max_generations -> maxiter; tol -> tol
 ``cmaes`` ``cma``                        pop_size -> popsize, max_generations ->
                                          maxiter, tol -> tolfun
@@ -168,9 +171,11 @@ def run_pso(problem, seed, pop_size, max_generations, tol, period) -> Outcome:
 
 # -- scipy differential evolution -------------------------------------------------------
 
-def run_de(problem, seed, pop_size, max_generations, tol, mutation, recombination
-           ) -> Outcome:
+def run_de(problem, seed, pop_size, max_generations, tol, mutation, recombination,
+           init="latinhypercube") -> Outcome:
     from scipy.optimize import differential_evolution
+
+    from .start import pulse_population
 
     def f(x):  # scipy passes (dim, S) when vectorized
         return _finite(problem.cost(np.asarray(x).T))
@@ -178,7 +183,10 @@ def run_de(problem, seed, pop_size, max_generations, tol, mutation, recombinatio
     n0 = problem.counters.nfev
     dim, n = problem.dim, int(pop_size)
     popsize = max(1, n // dim)
-    if max(5, popsize * dim) == n:  # scipy's own count and Latin hypercube
+    start = pulse_population(problem, max(5, n), seed) if init == "pulse" else None
+    if start is not None:  # the test's own force-crush curve (crashlpm.calibrate.start)
+        popsize, init = 1, start
+    elif max(5, popsize * dim) == n:  # scipy's own count and Latin hypercube
         init = "latinhypercube"
     else:
         from scipy.stats import qmc

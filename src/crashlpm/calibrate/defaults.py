@@ -2,7 +2,7 @@
 line can show them without importing the optimizers."""
 
 #: default optimizer: see docs/calibration.md for the measurements behind it
-DEFAULT_OPTIMIZER = "de"
+DEFAULT_OPTIMIZER = "de+lsq"
 #: default model of ``calibrate`` and ``crashlpm fit``: chosen on the choose subset of
 #: the validation references, for its speed predictions (docs/validation.md)
 DEFAULT_MODEL = "front-structure"

@@ -30,9 +30,18 @@ Which members (:func:`build_ensemble`):
   previous member (a continuation outward, one batched Jacobian of ``d +
   1`` runs per iteration), step by step in each direction until the cost
   passes the threshold;
-- the best sets of a few other **seeds** of the same optimizer, kept when
-  under the threshold; their spread of Cm at the calibration speed and 15
-  km/h either side is reported (``ensemble_summary``) whether kept or not.
+- the **search's own** sets under the threshold, from the archive the
+  optimizer keeps (``problem.counters.archive``,
+  :class:`~crashlpm.calibrate.problem.Archive`): the end points of the
+  polish's other starts (kind ``polish start k``: other local optima) and
+  up to ``population`` of the evaluated sets, each at least
+  :data:`MEMBER_APART` of the box from those before it (kind ``search``);
+  nothing is run again for them;
+- on request (``seeds``, default 0) the best sets of a few other **seeds**
+  of the same optimizer, kept when under the threshold; their spread of Cm
+  at the calibration speed and 15 km/h either side is reported
+  (``ensemble_summary``) whether kept or not. Each seed is a whole search
+  again: the search's own sets above cost nothing.
 """
 
 from __future__ import annotations
@@ -45,7 +54,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["build_ensemble", "threshold", "effective_samples", "filter_bandwidth_hz",
-           "PROFILE_STEPS", "CONFIDENCE"]
+           "PROFILE_STEPS", "CONFIDENCE", "MEMBER_APART", "POPULATION_MEMBERS"]
 
 #: confidence of the likelihood-ratio rule
 CONFIDENCE = 0.95
@@ -55,6 +64,13 @@ PROFILE_STEPS = (0.03, 0.07, 0.12, 0.2, 0.3, 0.45)
 CFC_3DB_PER_CLASS = 5.0 / 3.0
 #: profiled parameters: their kinds
 PROFILE_KINDS = ("damping", "rate")
+#: tolerance of each profile refit (ftol, xtol, gtol of least squares): a member needs a
+#: cost under the threshold, not the last digits of its optimum
+REFIT_TOL = 1e-5
+#: most members taken from the search's evaluated sets
+POPULATION_MEMBERS = 6
+#: smallest distance (largest coordinate difference in the box) between two such members
+MEMBER_APART = 0.02
 
 
 def filter_bandwidth_hz(filt: Any, dt_s: float) -> float:
@@ -97,7 +113,7 @@ def threshold(best_cost: float, n_eff: float, *, confidence: float = CONFIDENCE)
 
 
 def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 40,
-                 fd_step: float = 1e-4) -> tuple[np.ndarray, float]:
+                 fd_step: float = 1e-4, tol: float = 1e-8) -> tuple[np.ndarray, float]:
     """Least squares of the ``free`` box coordinates from ``z0``, the rest held."""
     from scipy.optimize import least_squares
 
@@ -132,7 +148,7 @@ def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 4
 
     res = least_squares(fun, np.clip(base[idx], 0.0, 1.0), jac=jac, bounds=(0.0, 1.0),
                         method="trf", max_nfev=max_nfev, x_scale="jac",
-                        ftol=1e-8, xtol=1e-8, gtol=1e-8)
+                        ftol=tol, xtol=tol, gtol=tol)
     z = embed(res.x)
     return z, float(problem.cost(z[None])[0])
 
@@ -149,11 +165,35 @@ def _profile(problem, z_best, best, limit, group, steps, max_nfev):
             if np.allclose(target, z_prev[group]):
                 break  # at the box's edge
             z0[group] = target
-            z, c = _local_refit(problem, z0, free, max_nfev=max_nfev)
+            z, c = _local_refit(problem, z0, free, max_nfev=max_nfev, tol=REFIT_TOL)
             if not (math.isfinite(c) and c <= limit):
                 break
             out.append((z, c, f"profile {sign * d:+.2f}"))
             z_prev = z
+    return out
+
+
+def _searched(archive, z_best, limit: float, population: int) -> list:
+    """Members from the search's archive: other polished optima, then evaluated sets."""
+    if archive is None:
+        return []
+    out: list[tuple[np.ndarray, float, str]] = []
+    taken = [np.asarray(z_best, float)]
+    for z, c, origin in archive.optima:
+        if math.isfinite(c) and c <= limit and all(
+                np.max(np.abs(z - y)) >= MEMBER_APART for y in taken):
+            out.append((np.asarray(z, float), float(c), origin))
+            taken.append(np.asarray(z, float))
+    if population > 0:
+        Z, C = archive.points()
+        n = 0
+        for z, c in zip(Z, C):
+            if n >= population or c > limit:
+                break
+            if all(np.max(np.abs(z - y)) >= MEMBER_APART for y in taken):
+                out.append((z.copy(), float(c), "search"))
+                taken.append(z)
+                n += 1
     return out
 
 
@@ -175,9 +215,10 @@ def _cm_at(model, params_list, speeds_kmh, run) -> np.ndarray:
 
 
 def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer: str,
-                   seed: int = 0, settings=None, polish_settings=None, seeds: int = 2,
+                   seed: int = 0, settings=None, polish_settings=None, seeds: int = 0,
                    profile: bool = True, steps: Sequence[float] = PROFILE_STEPS,
-                   max_nfev: int = 40, confidence: float = CONFIDENCE) -> dict[str, Any]:
+                   max_nfev: int = 12, confidence: float = CONFIDENCE,
+                   population: int = POPULATION_MEMBERS) -> dict[str, Any]:
     """The fit file's ``ensemble``, ``ensemble_rule`` and ``ensemble_summary``.
 
     Parameters
@@ -192,7 +233,8 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
         The calibration's search, rerun with seeds ``seed + 1 ..
         seed + seeds`` for the seed members.
     seeds : int
-        Other seeds to run (0: none).
+        Other seeds to run (0: none, the default: the search's own sets
+        stand for them).
     profile : bool
         Profile the damping or rate parameters (when the model has free ones).
     steps : sequence of float
@@ -201,6 +243,8 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
         Iterations of each profile refit.
     confidence : float
         Of the likelihood-ratio threshold.
+    population : int
+        Most members taken from the search's evaluated sets (0: none).
     """
     from .optimizers import run_optimizer
 
@@ -217,6 +261,8 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
     members: list[tuple[np.ndarray, float, str]] = [(z_best, best_cost, "best")]
     kinds = {s.name: s.kind for s in model.specs}
     group = np.array([kinds.get(n) in PROFILE_KINDS for n in space.free_names], dtype=bool)
+    members += _searched(getattr(problem.counters, "archive", None), z_best, limit,
+                         int(population))
     if profile and group.any() and group.size > group.sum() and math.isfinite(best_cost):
         members += _profile(problem, z_best, best_cost, limit, group, steps, max_nfev)
     seed_points = []

@@ -18,8 +18,18 @@ name       what                                     library
 ``ip``     trust-region interior point with bounds  scipy ``minimize(trust-constr)``
 ========== ======================================== ==========================
 
-``A+B`` runs ``A`` and polishes its best point with the local method ``B``
-(``lsq``, ``slsqp`` or ``ip``), e.g. ``cmaes+lsq``.
+``A+B`` runs ``A`` and polishes its best points with the local method ``B``
+(``lsq``, ``slsqp`` or ``ip``), e.g. ``cmaes+lsq``: ``B`` starts from ``A``'s
+best point and from the cheapest other points ``A`` evaluated that lie at
+least :data:`APART` of the box from every start before them, ``B``'s
+``starts`` in all; the best end point is the answer. In such a run ``A``
+and ``B`` have the defaults of
+:data:`~crashlpm.calibrate.settings.STAGE_DEFAULTS` where the settings do
+not say otherwise: ``de`` a short search of 2 sets per free parameter
+stopped by its convergence test (``tol`` 0.01) or 60 generations, ``lsq``
+two starts to ``tol`` 1e-6. Every search keeps its best points and its polish's end points
+in an :class:`~crashlpm.calibrate.problem.Archive` (``problem.counters.archive``),
+from which the ensemble takes its members.
 
 The settings (:mod:`crashlpm.calibrate.settings`) speak one vocabulary for
 every optimizer; the adapters (:mod:`crashlpm.calibrate.adapters`,
@@ -52,12 +62,39 @@ from .adapters import GLOBAL_ADAPTERS, Outcome
 from .adapters import seed32 as _seed32  # noqa: F401  (the name of earlier releases)
 from .guards import PENALTY, _finite, _usable  # noqa: F401  (imported from here before)
 from .polish import LOCAL_ADAPTERS
-from .settings import DEFAULTS, GLOBAL, LOCAL, OPTIMIZERS, legacy_view, optimizer_settings
+from .problem import Archive
+from .settings import (
+    DEFAULTS,
+    GLOBAL,
+    LOCAL,
+    OPTIMIZERS,
+    legacy_view,
+    optimizer_settings,
+    stage_settings,
+)
 
 __all__ = ["OPTIMIZERS", "GLOBAL", "LOCAL", "DEFAULTS", "Outcome", "run_optimizer",
            "optimizer_settings", "parse_optimizer", "PENALTY"]
 
 _RUNNERS: dict[str, Callable[..., Outcome]] = {**GLOBAL_ADAPTERS, **LOCAL_ADAPTERS}
+#: smallest distance (largest coordinate difference in the box) between two polish starts
+APART = 0.1
+
+
+class _Recorded:
+    """A problem whose every population cost is also offered to an archive."""
+
+    def __init__(self, problem, archive) -> None:
+        self._problem = problem
+        self._archive = archive
+
+    def __getattr__(self, name):
+        return getattr(self._problem, name)
+
+    def cost(self, Z):
+        c = self._problem.cost(Z)
+        self._archive.add(Z, c)
+        return c
 
 
 def _one_blas_thread():
@@ -122,17 +159,49 @@ def run_optimizer(problem, name: str, *, seed: int = 0,
     first, polish = parse_optimizer(name)
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise InputError(f"seed must be a non-negative integer, got {seed!r}")
-    conf = optimizer_settings(first, settings, dim=problem.dim)
-    pconf = None if polish is None else optimizer_settings(polish, polish_settings,
-                                                            dim=problem.dim)
+    pconf = None
+    if polish is None:
+        conf = optimizer_settings(first, settings, dim=problem.dim)
+    else:
+        conf = optimizer_settings(first, stage_settings(first, "global", settings),
+                                  dim=problem.dim)
+        pconf = optimizer_settings(polish, stage_settings(polish, "polish", polish_settings),
+                                   dim=problem.dim)
     n0 = problem.counters.nfev
-    out, st = _stage(problem, first, int(seed), conf)
+    archive = Archive()
+    problem.counters.archive = archive
+    recorded = _Recorded(problem, archive)
+    out, st = _stage(recorded, first, int(seed), conf)
     stages = [st]
     if pconf is not None:
-        pout, pst = _stage(problem, polish, int(seed), pconf, x0=out.x)
-        stages.append(pst)
-        x, cost = (pout.x, pout.cost) if pout.cost <= out.cost else (out.x, out.cost)
-        out = dataclasses.replace(pout, x=x, cost=cost, nit=out.nit + pout.nit,
-                                  message=f"{out.message}; polish {pout.message}")
+        out = _polish(recorded, archive, out, polish, int(seed), pconf, stages)
     return dataclasses.replace(out, nfev=problem.counters.nfev - n0,
                                history=tuple(problem.counters.history), stages=tuple(stages))
+
+
+def _polish(problem, archive, out: Outcome, method: str, seed: int, conf: dict[str, Any],
+            stages: list) -> Outcome:
+    """Polish ``out`` with ``method`` from its best point and the other starts."""
+    starts = archive.apart(int(conf.get("starts", 1)), distance=APART, first=out.x)
+    best, pst = None, None
+    nit = 0
+    for i, z0 in enumerate(starts):
+        pout, st = _stage(problem, method, seed, conf, x0=z0)
+        nit += pout.nit
+        archive.optima.append((np.asarray(pout.x, float), float(pout.cost),
+                               "polish" if i == 0 else f"polish start {i + 1}"))
+        if best is None or pout.cost < best.cost:
+            best = pout
+        if pst is None:
+            pst = dict(st)
+        else:
+            for k in ("nfev", "iterations", "seconds"):
+                pst[k] += st[k]
+            if pout.cost <= best.cost:
+                pst.update({k: st[k] for k in ("termination", "status", "success")})
+            pst["cost"] = min(pst["cost"], st["cost"])
+    pst["starts"] = len(starts)
+    stages.append(pst)
+    x, cost = (best.x, best.cost) if best.cost <= out.cost else (out.x, out.cost)
+    return dataclasses.replace(best, x=x, cost=cost, nit=out.nit + nit,
+                               message=f"{out.message}; polish {best.message}")

@@ -26,7 +26,7 @@ import numpy as np
 from .objectives import Objective
 from .space import ParameterSpace
 
-__all__ = ["Problem", "Counters", "RESIDUAL_PENALTY", "finite_residuals"]
+__all__ = ["Problem", "Counters", "Archive", "RESIDUAL_PENALTY", "finite_residuals"]
 
 #: residual of every sample of a set that went unphysical (least squares)
 RESIDUAL_PENALTY = 1.0e6
@@ -71,6 +71,8 @@ class Counters:
     nonfinite: int = 0
     #: of which (the rest) the step was beyond the stability limit
     unstable: int = 0
+    #: the best points of the last search (:class:`Archive`; set by ``run_optimizer``)
+    archive: Any = None
 
     def count(self, terms, bad_points=None) -> None:
         """Add the penalised sets of one population (``terms``: per-set flags
@@ -90,6 +92,68 @@ class Counters:
     def diverged(self) -> int:
         """Penalised sets that neither went non-finite nor had an unstable step."""
         return self.penalised - self.nonfinite - self.unstable
+
+
+class Archive:
+    """The best points a search evaluated, and the local optima its polish reached.
+
+    ``add`` keeps the points whose cost is within ``factor`` of the best
+    seen so far (at most ``size``, the cheapest); ``optima`` are the end
+    points of the polishing starts, ``(z, cost, origin)``. The ensemble
+    (:mod:`crashlpm.calibrate.ensemble`) takes its members from both
+    instead of running the search again.
+    """
+
+    def __init__(self, *, factor: float = 2.0, size: int = 4000) -> None:
+        self.factor = float(factor)
+        self.size = int(size)
+        self.best = float("inf")
+        self._z: list[np.ndarray] = []
+        self._c: list[np.ndarray] = []
+        self.optima: list[tuple[np.ndarray, float, str]] = []
+
+    def add(self, Z, costs) -> None:
+        """Offer a population of box points and their costs."""
+        Z = np.atleast_2d(np.asarray(Z, dtype=float))
+        c = np.asarray(costs, dtype=float).ravel()
+        ok = np.isfinite(c) & np.isfinite(Z).all(axis=1)
+        if not ok.any():
+            return
+        self.best = min(self.best, float(c[ok].min()))
+        keep = ok & (c <= self.factor * self.best)
+        if keep.any():
+            self._z.append(Z[keep].copy())
+            self._c.append(c[keep].copy())
+        if sum(len(x) for x in self._c) > 2 * self.size:
+            self._prune()
+
+    def _prune(self) -> None:
+        if not self._c:
+            return
+        Z, c = np.vstack(self._z), np.concatenate(self._c)
+        keep = c <= self.factor * self.best
+        Z, c = Z[keep], c[keep]
+        order = np.argsort(c, kind="stable")[: self.size]
+        self._z, self._c = [Z[order]], [c[order]]
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(Z, costs)`` kept, cheapest first."""
+        self._prune()
+        if not self._c:
+            return np.empty((0, 0)), np.empty(0)
+        return self._z[0], self._c[0]
+
+    def apart(self, k: int, *, distance: float, first=None) -> list[np.ndarray]:
+        """Up to ``k`` points, cheapest first, each at least ``distance`` (largest
+        coordinate difference in the box) from the ones before (``first`` leads)."""
+        Z, _costs = self.points()
+        out = [] if first is None else [np.asarray(first, dtype=float)]
+        for z in Z:
+            if len(out) >= k:
+                break
+            if all(np.max(np.abs(z - y)) >= distance for y in out):
+                out.append(z)
+        return out
 
 
 class Problem:

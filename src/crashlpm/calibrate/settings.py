@@ -14,6 +14,10 @@ setting             meaning
 ``tol``             convergence tolerance, in the library's own sense
                     (see docs/calibration.md); ``0`` turns a pymoo
                     convergence test off
+``init``            ``de``'s starting population: ``latinhypercube`` of the
+                    box, or ``pulse``, around the test's own force-crush
+                    curve (:mod:`crashlpm.calibrate.start`; models with
+                    tabulated force nodes, otherwise a Latin hypercube)
 =================== ============================================================
 
 The seed is not a setting: it is ``run_optimizer(seed=...)`` (``--seed``),
@@ -37,7 +41,7 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = ["DEFAULTS", "DEPRECATED", "GLOBAL", "LOCAL", "OPTIMIZERS", "PerParameter",
-           "optimizer_settings", "legacy_view"]
+           "STAGE_DEFAULTS", "optimizer_settings", "stage_settings", "legacy_view"]
 
 GLOBAL = ("ga", "de", "cmaes", "pso")
 LOCAL = ("lsq", "slsqp", "ip")
@@ -62,7 +66,7 @@ class PerParameter:
 DEFAULTS: dict[str, dict[str, Any]] = {
     "ga": {"pop_size": 200, "max_generations": 300, "tol": 0.0, "period": 30},
     "de": {"pop_size": PerParameter(10), "max_generations": 300, "tol": 1e-8,
-           "mutation": (0.5, 1.0), "recombination": 0.9},
+           "mutation": (0.5, 1.0), "recombination": 0.9, "init": "pulse"},
     "cmaes": {"pop_size": 24, "max_generations": 400, "tol": 1e-10, "sigma0": 0.3,
               "restarts": 0},
     "pso": {"pop_size": 60, "max_generations": 300, "tol": 0.0, "period": 30},
@@ -70,6 +74,15 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "slsqp": {"starts": 4, "screen": 256, "max_iterations": 200, "tol": 1e-6,
               "fd_step": 1e-4},
     "ip": {"starts": 2, "screen": 256, "max_iterations": 200, "tol": 1e-8, "fd_step": 1e-4},
+}
+
+#: defaults that differ in a ``global+local`` run (``de+lsq``), where the user's settings
+#: do not say otherwise: the global stage only has to find the basin (a short search
+#: stopped by its convergence test), the local stage polishes its best points
+STAGE_DEFAULTS: dict[str, dict[str, dict[str, Any]]] = {
+    "global": {"de": {"pop_size": PerParameter(2), "max_generations": 60, "tol": 0.01}},
+    "polish": {"lsq": {"starts": 2, "tol": 1e-6}, "slsqp": {"starts": 2},
+               "ip": {"starts": 2}},
 }
 
 #: the libraries' own spellings, accepted for one release: optimizer -> {old: new}
@@ -90,6 +103,8 @@ _COUNTS = {"pop_size": 2, "max_generations": 1, "max_iterations": 1, "period": 1
 _REALS = {"tol": (0.0, math.inf, True, True), "sigma0": (0.0, 1.0, False, True),
           "fd_step": (0.0, 0.5, False, True), "recombination": (0.0, 1.0, True, True),
           "mutation": (0.0, 2.0, True, False)}
+#: settings that name a choice: the names allowed
+_CHOICES = {"init": ("latinhypercube", "pulse")}
 
 
 def _unknown(name: str) -> InputError:
@@ -158,6 +173,18 @@ def optimizer_settings(name: str, overrides: dict[str, Any] | None = None, *,
     return out
 
 
+def stage_settings(name: str, role: str, overrides: dict[str, Any] | None = None
+                   ) -> dict[str, Any]:
+    """``overrides`` with the :data:`STAGE_DEFAULTS` of ``name`` in ``role``
+    (``global`` or ``polish``) added where the user set neither spelling."""
+    given = dict(overrides or {})
+    new_of = DEPRECATED.get(name, {})
+    said = {new_of.get(k, k) for k in given}
+    extra = {k: v for k, v in STAGE_DEFAULTS.get(role, {}).get(name, {}).items()
+             if k not in said}
+    return {**extra, **given}
+
+
 def _same(a: Any, b: Any) -> bool:
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
@@ -189,6 +216,11 @@ def legacy_view(name: str, settings: dict[str, Any], dim: int) -> dict[str, Any]
 def _check_setting(name: str, key: str, value: Any, *, least: int | None = None) -> None:
     """Refuse a setting value the library would reject obscurely or ignore."""
     where = f"optimizer {name}: setting {key}"
+    if key in _CHOICES:
+        if value not in _CHOICES[key]:
+            raise InputError(f"{where} must be one of {', '.join(_CHOICES[key])}, "
+                             f"got {value!r}")
+        return
     counts = key in _COUNTS or least is not None
     if counts:
         if least is None:
