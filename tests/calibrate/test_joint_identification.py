@@ -1,0 +1,56 @@
+"""Joint identification: a second test at another speed fixes what the first leaves open.
+
+A front structure's force table is known only as far as a test crushes it:
+the nodes beyond a test's largest crush never act in its run, so that test
+says nothing about them. Synthetic tests of a known front structure
+(4 segments to 0.75 m, rate-free) at 40 km/h (crush about 0.47 m) and at
+64 km/h (beyond 0.75 m): the 40 km/h test alone cannot tell the last node
+``f4`` (at 0.75 m) from any other value, the fit of both tests recovers
+every node and the unloading stiffness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from crashlpm.calibrate.multi import TestPulses, calibrate_tests
+from crashlpm.models import get_model
+from crashlpm.signals.integrate import Kinematics
+
+M = 1500.0
+T = np.arange(1801) * 1.0e-4
+TRUE = {"f0": 1.5e5, "f1": 1.9e5, "f2": 2.2e5, "f3": 2.8e5, "f4": 4.0e5, "x4": 0.75,
+        "ku": 5.0e6}
+#: the same table for every fit: four segments to 0.75 m
+FIXED = {"x4": TRUE["x4"]}
+
+
+def _run(model, params, v_kmh: float):
+    return model.simulate(params, time=T, mass_kg=M, speed_mps=v_kmh / 3.6)
+
+
+def _test(model, v_kmh: float) -> TestPulses:
+    r = _run(model, TRUE, v_kmh)
+    return TestPulses(pulses=(Kinematics(t=T, a=r.a, v=r.v, x=r.x),), mass_kg=M,
+                      speed_mps=v_kmh / 3.6)
+
+
+@pytest.mark.slow
+def test_a_second_speed_identifies_the_force_node_the_first_never_reaches():
+    model = get_model("front-structure", segments=4, rate=None)
+    low, high = _test(model, 40.0), _test(model, 64.0)
+    assert float(low.pulses[0].x.max()) < 0.75 * TRUE["x4"] < TRUE["x4"] < float(
+        high.pulses[0].x.max())
+    one = calibrate_tests([low], model, seed=0, fixed=FIXED, ensemble=False)
+    # the 40 km/h test alone: any f4 draws the same pulse, so its fit cannot know f4
+    a = [_run(model, dict(one.parameters, f4=one.parameters["f4"] * s), 40.0).a
+         for s in (0.25, 1.0, 4.0)]
+    assert np.array_equal(a[0], a[1]) and np.array_equal(a[1], a[2])
+    two = calibrate_tests([low, high], model, seed=0, fixed=FIXED, ensemble=False)
+    for name in ("f0", "f1", "f2", "f3", "f4", "ku"):
+        assert two.parameters[name] == pytest.approx(TRUE[name], rel=0.03), name
+    # and f4 matters to the pair: a quarter off costs clearly more than the fit's own cost
+    off = calibrate_tests([low, high], model, seed=0, ensemble=False,
+                          fixed=dict(FIXED, f4=0.75 * TRUE["f4"]))
+    assert off.cost > 10.0 * two.cost
