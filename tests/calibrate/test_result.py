@@ -25,8 +25,10 @@ PROV = {"path": "synthetic", "channel": 1, "note": "kelvin-piecewise with 2 % no
 @pytest.fixture(scope="module")
 def fitted() -> CalibrationResult:
     model = model_of("kelvin-piecewise")
+    # a DE search alone: these tests count its generations and its history
     return calibrate(pulses("kelvin-piecewise", 0.02)[0], model, **sim_kwargs(model),
-                     seed=3, settings={"maxiter": 40, "popsize": 8}, provenance=PROV)
+                     seed=3, optimizer="de", settings={"maxiter": 40, "popsize": 8},
+                     provenance=PROV)
 
 
 def test_fit_file_has_every_spec_key(fitted):
@@ -64,7 +66,8 @@ def test_nfev_counts_every_parameter_set_the_search_evaluated(monkeypatch):
     monkeypatch.setattr(Model, "objective", counting)
     model = model_of("kelvin-piecewise")
     res = calibrate(pulses("kelvin-piecewise", 0.02)[0], model, **sim_kwargs(model),
-                    seed=3, settings={"maxiter": 4, "popsize": 8}, ensemble=False)
+                    seed=3, optimizer="de", settings={"maxiter": 4, "popsize": 8},
+                    ensemble=False)
     assert res.nfev == seen["sets"] > 0
     assert res.history[-1][0] == res.nfev
     assert 0 < res.generations <= 4

@@ -235,7 +235,9 @@ class ParameterSpace:
             z = Z[:, k]
             if v.scale == "log":
                 a, b = self._log_range(v)
-                P[:, v.index] = np.exp(a + z * (b - a))
+                # exp(log) may round past a bound in the last digit: the box ends are the bounds
+                lo = v.lo if v.lo > 0 else v.hi * 1e-4
+                P[:, v.index] = np.clip(np.exp(a + z * (b - a)), lo, max(v.hi, lo))
             elif v.scale == "linear":
                 P[:, v.index] = v.lo + z * (v.hi - v.lo)
             else:
