@@ -34,7 +34,7 @@ def _fit(tmp_path, capsys, *argv) -> dict:
 def test_v10146_kelvin_piecewise_fit_matches_cm_and_tm(v10146, tmp_path, capsys):
     d = _fit(tmp_path, capsys, v10146, "--channel", 93, "--model", "kelvin-piecewise")
     mt, mm = d["metrics_test"], d["metrics_model"]
-    assert d["model"] == "kelvin-piecewise" and d["optimizer"] == "de"
+    assert d["model"] == "kelvin-piecewise" and d["optimizer"] == "de+lsq"  # the default
     assert d["mass_kg"] == pytest.approx(1719.0) and d["speed_kmh"] == pytest.approx(57.09)
     # the dynamic crush exceeds the largest static crush of the file (518 mm)
     assert 0.518 < mt["max_crush_m"] < 1.0
