@@ -40,7 +40,7 @@ def demo_fit(tmp_path_factory):
 def test_fit_writes_only_the_fit_file(demo_fit):
     d, _, folder = demo_fit
     assert sorted(p.name for p in folder.iterdir()) == ["fit.json"]  # no temporary left
-    assert d["model"] == "kelvin-piecewise" and d["optimizer"] == "de" and d["seed"] == 0
+    assert d["model"] == "kelvin-piecewise" and d["optimizer"] == "de+lsq" and d["seed"] == 0
     assert d["mass_kg"] == 1500.0 and d["speed_kmh"] == pytest.approx(56.0)
     assert d["provenance"]["path"] == "embedded:demo" and d["provenance"]["channel"] == 1
     # the demo's reference model (richer than the fitted one) has a noise-free body
@@ -54,7 +54,7 @@ def test_fit_writes_only_the_fit_file(demo_fit):
 def test_summary_reports_the_fit_file(demo_fit):
     d, out, folder = demo_fit
     lines = out.strip().splitlines()
-    m = re.match(r"kelvin-piecewise fitted with de \(seed 0\): cost (\S+), (\d+) evaluations, "
+    m = re.match(r"kelvin-piecewise fitted with de\+lsq \(seed 0\): cost (\S+), (\d+) evaluations, "
                  r"(\S+) s \((\S+) s in the kernel\), (\w+)$", lines[0])
     assert m, lines[0]
     assert float(m.group(1)) == pytest.approx(d["cost"], rel=1e-5)
