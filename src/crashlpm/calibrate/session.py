@@ -89,8 +89,9 @@ def calibrate(
     ----------
     test : str, PathLike, CrashTest or list of them
         EV5 folder, ISO-MME folder, CSV file or ``embedded:demo``, or a test
-        already read. A list of one test is that test; several tests of one
-        design are not calibrated together yet. (Conditioned kinematics,
+        already read. A list of several tests of one design calibrates one
+        parameter set to all of them (the sum of their objectives,
+        ``test_weights``); a list of one test is that test. (Conditioned kinematics,
         :class:`~crashlpm.signals.integrate.Kinematics`, go on to
         :func:`~crashlpm.calibrate.fit.calibrate_pulses`.)
     model : str or crashlpm.models.Model
