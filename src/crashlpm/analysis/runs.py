@@ -1,0 +1,216 @@
+"""Metrics of two vehicles front to front, and of model runs (barrier force).
+
+:func:`pair_metrics` measures a vehicle-to-vehicle impact (mutual crush,
+each car's own pulse metrics, momentum and plausibility checks) for a test
+or a model; :func:`run_metrics` and :func:`barrier_force` read the same
+keys off a model run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..io.test import ChannelInfo, CrashTest
+
+__all__ = ["own_speed", "PairMetrics", "pair_metrics", "run_metrics", "barrier_force",
+           "barrier_metrics"]
+
+
+# -- two vehicles front to front --------------------------------------------------------
+
+#: mutual crush beyond which two car fronts cannot have taken it all (m): about twice
+#: the crushable depth of one front; more means the cars slid past each other
+PLAUSIBLE_MUTUAL_CRUSH_M = 1.6
+#: M1 dv1 / (M2 dv2) outside this range: the records are not one collinear impact
+MOMENTUM_RANGE = (0.8, 1.25)
+#: metric keys that follow each car's own record (the others are the pair's)
+_OWN_KEYS = ("peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g",
+             "asi_class", "peak_accel_time_s", "olc_t1_s", "olc_t2_s", "asi_time_s",
+             "thiv_time_s", "phd_time_s")
+
+
+def own_speed(test: CrashTest, info: ChannelInfo, speed_kmh: float | None = None) -> float:
+    """Speed over the ground toward the other car of the vehicle carrying ``info``, m/s:
+    ``speed_kmh`` (from the user) or the file's, which may be 0 (a parked target)."""
+    if speed_kmh is not None:
+        if not (math.isfinite(speed_kmh) and speed_kmh >= 0):
+            raise InputError(f"--speed2-kmh must be a speed >= 0 km/h, got {speed_kmh!r}")
+        return float(speed_kmh) / 3.6
+    veh = test.vehicle_of(info)
+    if veh is not None and veh.speed_mps is not None and veh.speed_mps >= 0:
+        return float(veh.speed_mps)
+    who = f"vehicle {info.vehicle}" if info.vehicle is not None else "the test"
+    raise InputError(
+        f"{test.source}: {who} has no impact speed in the file; give it with --speed2-kmh"
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class PairMetrics:
+    """Metrics of a two-vehicle impact, test or model.
+
+    Attributes
+    ----------
+    bullet, target : dict
+        Each car's metric keys. Its delta-V (velocity at separation minus
+        its speed at contact), rebound velocity, peak, clip, OLC, ASI, THIV
+        and PHD are in its own frame (speed over the ground, positive toward
+        the other car); ``max_crush_m`` / ``time_of_max_crush_s`` are the
+        pair's mutual crush and ``tm``; ``restitution`` is the pair's
+        (separation over closing speed); a model adds ``crush_share_m``,
+        the car's own part of the mutual crush at ``tm``.
+    mutual : MutualCrush
+    momentum_ratio : float or None
+        ``M1 dv1 / (M2 dv2)`` with the masses given (1 for a model).
+    warnings : tuple of str
+        Where the records do not look like one collinear front-to-front impact.
+    """
+
+    bullet: dict
+    target: dict
+    mutual: Any
+    momentum_ratio: float | None
+    warnings: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"bullet": dict(self.bullet), "target": dict(self.target),
+                "mutual": self.mutual.to_dict(), "momentum_ratio": self.momentum_ratio,
+                "warnings": list(self.warnings)}
+
+
+def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
+                 shares=None) -> PairMetrics:
+    """:class:`PairMetrics` of two cars' accelerations from contact (``t[0] = 0``).
+
+    Parameters
+    ----------
+    t : array_like
+        Uniform sample times from contact, s.
+    a1, a2 : array_like
+        Each car's x acceleration in its own frame, m/s^2 (both crash pulses
+        negative).
+    v1, v2 : float
+        Each car's speed over the ground toward the other at contact, m/s
+        (``v2 = 0``: a parked target); ``v1 + v2 > 0``.
+    masses : (float, float), optional
+        For the momentum check ``M1 dv1 / (M2 dv2)``.
+    shares : (array, array), optional
+        Each car's own crush (a model's), reported at ``tm``.
+    """
+    from ..metrics import pulse_metrics
+    from ..metrics.kinematics import mutual_crush
+    from ..signals.integrate import cumulative
+
+    t = np.asarray(t, dtype=float)
+    vc = float(v1) + float(v2)
+    if not (math.isfinite(vc) and vc > 0):
+        raise InputError(f"closing speed v1 + v2 must be positive, got {v1!r} + {v2!r} m/s")
+    vel, disp, own = [], [], []
+    for a, v0 in ((a1, v1), (a2, v2)):
+        a = np.asarray(a, dtype=float)
+        v = float(v0) + cumulative(t, a)
+        vel.append(v)
+        disp.append(cumulative(t, v))
+        # every acceleration metric is the same in any frame moving uniformly: take
+        # them in the frame where this car meets the other at the closing speed
+        own.append(pulse_metrics(t, a, v0=vc).to_dict())
+    mc = mutual_crush(t, vel[0] + vel[1], disp[0] + disp[1])
+    js = int(np.searchsorted(t, t[0] + mc.separation_time_s - 1e-12))
+    js = min(js, t.size - 1)
+    out = []
+    for b, (m, v, v0) in enumerate(zip(own, vel, (v1, v2))):
+        d = {k: m[k] for k in _OWN_KEYS if k in m}
+        d.update(max_crush_m=mc.max_crush_m, time_of_max_crush_s=mc.time_of_max_crush_s,
+                 rebound_velocity_mps=float(v[js]), delta_v_mps=float(v[js] - v0),
+                 restitution=-mc.separation_speed_mps / vc, impact_speed_mps=float(v0),
+                 notes=[n for n in m.get("notes", ()) if "velocity stays positive" not in n]
+                 + list(mc.notes))
+        if shares is not None:
+            u = np.asarray(shares[b], dtype=float)
+            d["crush_share_m"] = (float(np.interp(mc.time_of_max_crush_s, t - t[0], u))
+                                  if math.isfinite(mc.time_of_max_crush_s) else float("nan"))
+        out.append(d)
+    ratio = None
+    warn: list[str] = []
+    if masses is not None:
+        p1 = float(masses[0]) * out[0]["delta_v_mps"]
+        p2 = float(masses[1]) * out[1]["delta_v_mps"]
+        ratio = p1 / p2 if p2 != 0 else float("inf")
+        if not (MOMENTUM_RANGE[0] <= ratio <= MOMENTUM_RANGE[1]):
+            warn.append(f"momentum: M1 dv1 / (M2 dv2) = {ratio:.3f} (M1 dv1 {p1:.4g}, "
+                        f"M2 dv2 {p2:.4g} kg m/s): the two records are not one collinear "
+                        "impact (oblique, rotation, or a channel that is not the car's)")
+    if not math.isfinite(mc.max_crush_m):
+        warn.append("the closing speed never reaches zero within the record: the cars did "
+                    "not stop closing (they slid past each other?); the mutual crush is "
+                    "undefined and the fit window runs to the end of the record")
+    elif mc.max_crush_m > PLAUSIBLE_MUTUAL_CRUSH_M:
+        warn.append(f"mutual crush {mc.max_crush_m:.3f} m at {mc.time_of_max_crush_s:.4f} s "
+                    f"is more than two car fronts can take ({PLAUSIBLE_MUTUAL_CRUSH_M:g} m): "
+                    "the cars slid past each other (little or no overlap of the rails); a "
+                    "frontal series model describes such a test only roughly")
+    return PairMetrics(bullet=out[0], target=out[1], mutual=mc, momentum_ratio=ratio,
+                       warnings=tuple(warn))
+
+
+def run_metrics(result) -> list[dict]:
+    """Metric keys of each body of a model run (a
+    :class:`~crashlpm.models.results.SimulationResult`): the two-vehicle
+    model's :func:`pair_metrics`, otherwise each body's pulse metrics (``{}``
+    for a body that starts at rest)."""
+    from ..metrics import pulse_metrics
+
+    bodies = result.bodies
+    if result.model == "two-vehicle":
+        b, tg = bodies
+        pm = pair_metrics(result.t, b.a, tg.a, v1=b.speed_mps, v2=tg.speed_mps,
+                          shares=(b.extra.get("crush_m"), tg.extra.get("crush_m")))
+        return [pm.bullet, pm.target]
+    out = [pulse_metrics(result.t, body.a, v0=body.speed_mps).to_dict()
+           if body.speed_mps > 0 else {} for body in bodies]
+    if len(bodies) > 1 and out[0]:   # multi-body models against a barrier
+        out[0].update(barrier_metrics(barrier_force(result)))
+    if result.model == "body-engine":
+        from ..models.bodyengine import BodyEngineModel
+
+        out[0]["engine_strike_time_s"] = BodyEngineModel.engine_strike_time(result)
+        if out[0] and (result.options or {}).get("unloading") == "plastic":
+            from ..metrics import permanent_crush
+
+            # the body's crush when its front structure leaves the barrier
+            out[0]["permanent_crush_m"] = permanent_crush(result.t, bodies[0].x,
+                                                          bodies[0].force)
+    return out
+
+
+def barrier_force(result) -> dict | None:
+    """The ``barrier`` object of ``simulate --json`` for a model run that meets a
+    rigid barrier: ``{"t_s", "force_n", "elements": {name: series}}``, the total
+    force on the barrier (N, positive in compression) and each element's part;
+    None for a model without a barrier (two vehicles)."""
+    from ..models import model_from_dict
+
+    if result.model == "two-vehicle":
+        return None
+    model = model_from_dict({"model": result.model, "model_options": result.options,
+                             "parameters": result.parameters})
+    if hasattr(model, "barrier_parts"):
+        parts = model.barrier_parts(result)
+    else:   # one mass on one element: the element's force is the barrier's
+        parts = {"front structure": result.bodies[0].force}
+    total = np.sum([np.asarray(p, dtype=float) for p in parts.values()], axis=0)
+    return {"t_s": result.t, "force_n": total, "elements": dict(parts)}
+
+
+def barrier_metrics(barrier: dict) -> dict:
+    """``peak_barrier_force_n`` and ``time_of_peak_barrier_force_s`` of a
+    :func:`barrier_force` object."""
+    f = np.asarray(barrier["force_n"], dtype=float)
+    i = int(np.argmax(f))
+    return {"peak_barrier_force_n": float(f[i]),
+            "time_of_peak_barrier_force_s": float(barrier["t_s"][i] - barrier["t_s"][0])}
