@@ -293,7 +293,7 @@ def _analyze_average(test: CrashTest, keys, **options) -> ChannelAnalysis:
     spread of the raw signals and each metric of each channel alone."""
     import dataclasses
 
-    from .io.combine import average_channels
+    from ..io.combine import average_channels
 
     avg = average_channels(test, keys)
     res = analyze_channel(avg.test, avg.info.number, **options)
@@ -317,7 +317,7 @@ def _bridged(test: CrashTest, info: ChannelInfo):
     MS": the samples after it are not measurements)."""
     import dataclasses
 
-    from .io.quality import bridge_gaps, channel_quality
+    from ..io.quality import bridge_gaps, channel_quality
 
     ch = test.channel(info.number)  # the reader's own errors pass through unchanged
     try:
@@ -355,7 +355,7 @@ def channel_keys(channel: int | str | list | tuple) -> list:
 
 def channel_warnings(test: CrashTest, info: ChannelInfo) -> tuple[str, ...]:
     """Data-quality warnings about a channel (see :mod:`crashlpm.io.quality`)."""
-    from .io.quality import channel_quality
+    from ..io.quality import channel_quality
 
     q = channel_quality(test, info)
     # an unreadable channel is not warned about: using it fails with the reader's error
@@ -410,7 +410,7 @@ def _reference_channel(test: CrashTest, info: ChannelInfo, reference) -> Channel
         return None
     if reference != "auto":
         return test.info(reference)
-    from .io.quality import channel_quality
+    from ..io.quality import channel_quality
 
     for c in test.channels:
         if (c.present and c.quantity == "acceleration" and c.vehicle == info.vehicle

@@ -40,6 +40,33 @@ class ISO18571Rating:
         return d
 
 
+def _cache_dtw_kernels() -> None:
+    """Compile the DTW kernels of ``dtwalign`` (the magnitude score's alignment) with
+    numba's disk cache.
+
+    ``dtwalign`` jits them without ``cache=True``, so every new process spent about
+    half a minute compiling them before its first rating: every ``crashlpm fit``. The
+    same Python functions are jitted again with the cache on; the numbers do not
+    change (the compiled code is the same).
+    """
+    import dtwalign
+    import dtwalign.backtrack as backtrack
+    import dtwalign.cost as cost
+    from numba import njit
+
+    # the module's globals: ``dtwalign.dtw`` is the package's dtw function, not the module
+    dtw = dtwalign.dtw_low.__globals__
+    if dtw.get("_crashlpm_cached"):
+        return
+    # the backtrack kernel calls _get_local_path through its module's globals
+    backtrack._get_local_path = njit(cache=True)(backtrack._get_local_path.py_func)
+    dtw["_backtrack_jit"] = backtrack._backtrack_jit = njit(cache=True)(
+        backtrack._backtrack_jit.py_func)
+    dtw["_calc_cumsum_matrix_jit"] = cost._calc_cumsum_matrix_jit = njit(cache=True)(
+        cost._calc_cumsum_matrix_jit.py_func)
+    dtw["_crashlpm_cached"] = True
+
+
 def iso18571(t, reference, comparison, *, window_s: tuple[float, float] | None = None
              ) -> ISO18571Rating:
     """Rate ``comparison`` (a model's pulse) against ``reference`` (the test's).
@@ -64,6 +91,8 @@ def iso18571(t, reference, comparison, *, window_s: tuple[float, float] | None =
         than 10 samples at 10 kHz.
     """
     from objective_rating_metrics.rating import ISO18571
+
+    _cache_dtw_kernels()
 
     tt = np.asarray(t, dtype=float).ravel()
     ref = np.asarray(reference, dtype=float).ravel()
