@@ -25,13 +25,13 @@ def test_report_has_every_section(demo_fit, tmp_path, capsys):
                  "Prediction at other speeds", "Parameters", "Optimizer history", "Provenance",
                  "embedded:demo", "k1", "N/m"):
         assert part in html, part
-    assert html.count("<svg") == 6   # five figures and the predicted pulses with their band
+    assert html.count("<svg") == 7   # six figures and the predicted pulses with their band
     assert "<script" not in html  # nothing to run
     # nothing to fetch: no external stylesheet, image or script
     assert 'src="http' not in html and "<link" not in html and "url(http" not in html
     pngs = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
-    assert pngs == ["characteristics.png", "force_crush.png", "history.png", "kinematics.png",
-                    "pulses.png", "sweep.png"]
+    assert pngs == ["barrier.png", "characteristics.png", "force_crush.png", "history.png",
+                    "kinematics.png", "pulses.png", "sweep.png"]
     fit = json.loads(demo_fit.read_text())
     # the metrics table shows the fit file's numbers
     assert f"{fit['metrics_model']['max_crush_m']:.4g}" in html
@@ -45,7 +45,7 @@ def test_report_of_a_hand_written_fit_file(tmp_path, capsys):
     assert main(["report", str(fit), "--out", str(out)]) == 0
     text, _ = capsys.readouterr()
     assert "model curves only" in text  # no test to compare with, said so
-    assert out.read_text().count("<svg") == 5  # no optimizer history
+    assert out.read_text().count("<svg") == 6  # no optimizer history
 
 
 @pytest.mark.parametrize("content, needle", [
@@ -120,8 +120,8 @@ def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
     assert units and units.group(1).startswith("Units: SI") and dom.count("Units: SI") == 1
     assert dom.index('id="units"') < dom.index("<h2>")
     svgs = re.findall(r"<svg.*?</svg>", dom, flags=re.S)
-    assert len(svgs) == 6
-    assert sum('id="legend_' in s for s in svgs) == 5     # all but the optimizer history
+    assert len(svgs) == 7
+    assert sum('id="legend_' in s for s in svgs) == 6     # all but the optimizer history
     test_c, model_c = _stroke(dom, "test-line"), _stroke(dom, "model-line")
     assert test_c == PALETTE["test"].lower() and model_c == PALETTE["model"].lower()
     assert test_c != model_c
@@ -156,7 +156,8 @@ def test_comparison_report_renders_both_fits_and_the_unphysical_rows(demo_fit, f
     # fem's 64 and 72 km/h are clamped under the linear rule: crosses and marked rows
     assert 'id="unphysical-marker"' in dom and EXCLUDED_LABEL in dom
     rows = re.findall(r'<tr class="unphysical">(.*?)</tr>', dom, flags=re.S)
-    assert len(rows) == 2 and all("<td class=\"l\">fem</td>" in r and "clamped at zero" in r
-                                  for r in rows)
+    fem = [r for r in rows if "<td class=\"l\">fem</td>" in r]
+    assert len(fem) == 2 and all("clamped at zero" in r for r in fem)
+    assert all("unphysical, excluded from the curves" in r for r in rows)
     svgs = re.findall(r"<svg.*?</svg>", dom, flags=re.S)
     assert len(svgs) == 4 and all('id="legend_' in s for s in svgs)

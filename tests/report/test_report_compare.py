@@ -75,7 +75,7 @@ def test_cli_compares_two_files_and_keeps_the_one_file_call(fem_fit, soft_fit, t
     assert "comparison of fem, soft" in html and html.count("<svg") == 4
     one = tmp_path / "one.html"
     assert main(["report", "--params", str(fem_fit), "--out", str(one)]) == 0
-    assert "comparison" not in one.read_text() and one.read_text().count("<svg") == 5
+    assert "comparison" not in one.read_text() and one.read_text().count("<svg") == 6
 
 
 @pytest.mark.parametrize("content", [None, "{", '{"model": "kelvin-linear"}'])

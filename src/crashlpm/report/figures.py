@@ -17,7 +17,7 @@ from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, spee
 
 __all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
            "characteristics_figure", "sweep_figure", "history_figure", "pulses_figure",
-           "pulses_compare_figure", "ASI_BANDS"]
+           "pulses_compare_figure", "barrier_figure", "ASI_BANDS"]
 
 #: EN 1317-2 impact severity classes: (lower, upper, class code, colour)
 ASI_BANDS = ((0.0, 1.0, "A", "#e8f4ee"), (1.0, 1.4, "B", "#fdf6d8"),
@@ -101,6 +101,39 @@ def force_crush_figure(test_xf, model_xf, *, models=None):
     ax.set_ylabel("force (N)")
     ax.grid(alpha=0.3)
     _legend(ax)
+    fig.tight_layout()
+    return fig
+
+
+def barrier_figure(t, force_n, parts, crush_m, *, test=None):
+    """The force on the barrier (N) against time and against crush.
+
+    ``t``, ``force_n``: the model's total; ``parts``: ``{element: series}``, each
+    element's part (drawn when there are several); ``crush_m``: the vehicle's crush
+    at ``t``. ``test``: ``(t, force, crush)`` the force the test's accelerometers
+    imply (the barrier is the only outside force: the sum over the bodies of mass
+    times deceleration), or None.
+    """
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.6))
+    if test is not None:
+        a1.plot(test[0], test[1], lw=1.1, alpha=0.8, color=PALETTE["test"],
+                label="test (sum of -m a)", gid="test-line")
+        a2.plot(test[2], test[1], lw=1.1, alpha=0.8, color=PALETTE["test"],
+                label="test (sum of -m a)", gid="test-line")
+    a1.plot(t, force_n, lw=1.6, color=PALETTE["model"], label="model, total", gid="model-line")
+    a2.plot(crush_m, force_n, lw=1.6, color=PALETTE["model"], label="model, total",
+            gid="model-line")
+    if len(parts) > 1:
+        for (name, f), colour in zip(parts.items(), (PALETTE["model2"], PALETTE["line_end"],
+                                                     PALETTE["prediction"])):
+            a1.plot(t, f, lw=1.1, ls="--", color=colour, label=f"model, {name}")
+    a1.set_xlabel("time (s)")
+    a2.set_xlabel("crush (m)")
+    for ax in (a1, a2):
+        ax.set_ylabel("barrier force (N)")
+        ax.grid(alpha=0.3)
+        _legend(ax)
     fig.tight_layout()
     return fig
 

@@ -2,7 +2,9 @@
 
 One file that opens offline: figures are inline SVG (matplotlib), styles
 inline, no script. Contents: test vs model acceleration, velocity and
-displacement; force-crush curve; stiffness and damping characteristics;
+displacement; force-crush curve; the force on the barrier against time and
+crush (the model's and the one the test's accelerometers imply); stiffness
+and damping characteristics;
 the speed sweep (Cm and ASI against speed with the ASI class bands) and its
 table; parameter table with units; metrics of test and model side by side;
 optimizer history; provenance.
@@ -17,6 +19,8 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from .. import __version__
 from . import figures as F
@@ -107,6 +111,9 @@ def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,
     mass = d.checked.mass_kg
     test_xf = (d.test[0][4], -mass * d.test[0][2]) if d.test else None
     figs["force_crush"] = F.force_crush_figure(test_xf, (d.crush, b0.force))
+    barrier = _barrier(d)
+    if barrier is not None:
+        figs["barrier"] = F.barrier_figure(*barrier[:4], test=barrier[4])
     if d.characteristics is not None:
         figs["characteristics"] = F.characteristics_figure(*d.characteristics[0],
                                                            **d.characteristics[1])
@@ -202,6 +209,28 @@ def summary(d: FitData) -> str:
             f"{float(fit['mass_kg']):g} kg{_cost(fit.get('cost'), fit)}.")
 
 
+def _barrier(d: FitData):
+    """``(t, force, parts, crush, test)`` of the barrier figure, or None (no barrier).
+
+    The test's force is the sum over the measured bodies of mass times
+    deceleration (with the model's body masses), on the first body's times;
+    None when the test does not measure every body of the model.
+    """
+    from ..analysis import barrier_force
+
+    b = barrier_force(d.run)
+    if b is None:
+        return None
+    test = None
+    if d.test and len(d.test) == len(d.run.bodies):
+        t0, x0 = d.test[0][1], d.test[0][4]
+        f = np.zeros_like(np.asarray(t0, dtype=float))
+        for (_name, t, a, _v, _x), body in zip(d.test, d.run.bodies):
+            f -= body.mass_kg * np.interp(t0, t, a)
+        test = (t0, f, x0)
+    return b["t_s"], b["force_n"], b["elements"], d.crush, test
+
+
 def _page(d: FitData, figs) -> str:
     e = html.escape
     fit, sweep = d.fit, d.sweep
@@ -215,6 +244,7 @@ def _page(d: FitData, figs) -> str:
     char = (f"<h2>Stiffness and damping characteristics</h2>{svg['characteristics']}"
             if "characteristics" in svg else "")
     hist = (f"<h2>Optimizer history</h2>{svg['history']}" if "history" in svg else "")
+    barrier = (f"<h2>Barrier force</h2>{svg['barrier']}" if "barrier" in svg else "")
     body = f"""<p>{summary(d)}</p>
 {note}
 <h2>Test and model</h2>{svg['kinematics']}
@@ -223,6 +253,7 @@ def _page(d: FitData, figs) -> str:
                 ("model", fit.get("metrics_model") or {})])}
 {two_body_sections(fit)}
 <h2>Force and crush</h2>{svg['force_crush']}
+{barrier}
 {char}
 <h2>Prediction at other speeds ({e(sweep.get('extrapolation', ''))} extrapolation)</h2>
 {svg['sweep']}
