@@ -387,12 +387,17 @@ def calibrate_tests(
 
 def _family_settings(model, optimizer: str, settings) -> dict[str, Any]:
     """``settings`` with the model family's own defaults (``model.fit_settings``) for
-    ``optimizer`` added where neither spelling of the key is given."""
+    ``optimizer`` added where neither spelling of the key is given. A two-stage
+    optimizer (``de+lsq``) takes the family's defaults of its global stage (``de``):
+    ``settings`` are that stage's."""
     from .settings import DEPRECATED
 
+    family = getattr(model, "fit_settings", None) or {}
+    if optimizer not in family:
+        optimizer = optimizer.split("+", 1)[0]
     out = dict(settings or {})
     old = {new: o for o, new in DEPRECATED.get(optimizer, {}).items()}
-    for k, v in (getattr(model, "fit_settings", None) or {}).get(optimizer, {}).items():
+    for k, v in family.get(optimizer, {}).items():
         if k not in out and old.get(k) not in out:
             out[k] = v
     return out
