@@ -390,11 +390,11 @@ def _family_settings(model, optimizer: str, settings) -> dict[str, Any]:
     ``optimizer`` added where neither spelling of the key is given. A two-stage
     optimizer (``de+lsq``) takes the family's defaults of its global stage (``de``):
     ``settings`` are that stage's."""
+    from .optimizers import parse_optimizer
     from .settings import DEPRECATED
 
     family = getattr(model, "fit_settings", None) or {}
-    if optimizer not in family:
-        optimizer = optimizer.split("+", 1)[0]
+    optimizer = parse_optimizer(optimizer)[0]
     out = dict(settings or {})
     old = {new: o for o, new in DEPRECATED.get(optimizer, {}).items()}
     for k, v in family.get(optimizer, {}).items():
