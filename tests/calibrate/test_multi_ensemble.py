@@ -126,15 +126,10 @@ def test_a_fit_without_an_ensemble_has_no_band():
     assert p.rows[0].band is None and "band" not in p.to_dict()["rows"][0]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known regression of the fast default search (de+lsq): its kelvin-piecewise fits of the "
-    "demo reach far lower costs than the former de's (golden fit: 0.00061 against 0.0033), "
-    "the likelihood-ratio threshold is that much tighter, and the band (best + one profile "
-    "member, 0.50-0.53 m at 40 km/h) misses the generating model's 0.43 m; with ensemble "
-    "seeds=2 too (the seeds' bests lie above the threshold)"))
 def test_one_test_band_covers_the_generating_models_truth_at_40_and_72_kmh():
-    """The demo test is made by a richer model with a rate term; a one-test fit's band
-    at the far speeds holds that model's own Cm."""
+    """The demo test is made by a richer model (an engine mass, a rate term, plastic
+    unloading); a one-test fit's band, the ensemble widened by the model-form allowance,
+    holds that model's own Cm at the far speeds."""
     fit = crashlpm.calibrate("embedded:demo", "kelvin-piecewise", channel=1,
                              settings={"max_generations": 60})
     rule = fit.data["ensemble_rule"]

@@ -40,6 +40,15 @@ the unloading stiffness where the pulse does not (a window that ends at
 the maximum crush, a record cut before separation) and leaves the pulse
 alone where it does.
 
+Below :data:`XP_SCALE_M` (1 cm) the set's error is taken relative to 1 cm,
+not to the static crush itself: a static crush is measured to about a
+centimetre, and an elastic test (static crush 0) would otherwise pin the
+model's set to a millimetre. With a scale of 1 mm (before) a front-structure
+fit of an elastic test ended at cost 0.070 and missed its own Cm by 8 cm
+(the set term made a narrow valley of the unloading stiffness and the last
+force nodes); with 1 cm it ends at 0.032 and misses Cm by 2.6 cm, its set 3 mm
+(docs/validation.md, linear-kelvin).
+
 Sets whose simulation went non-finite or diverged cost ``inf`` (a penalty,
 never an exception inside a population).
 """
@@ -53,11 +62,14 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["Objective", "OBJECTIVES", "WINDOWS", "XP_WEIGHT", "resolve_window"]
+__all__ = ["Objective", "OBJECTIVES", "WINDOWS", "XP_WEIGHT", "XP_SCALE_M", "resolve_window"]
 
 OBJECTIVES = ("sae-accel", "nsse", "mix")
 #: default weight of the permanent-set term (see the module docstring)
 XP_WEIGHT = 0.01
+#: smallest scale of the permanent-set term, m: a static crush is measured to about a
+#: centimetre, so below that the term's error is taken relative to 1 cm (see the module)
+XP_SCALE_M = 0.01
 #: named windows; a pair of times (s from contact) is accepted as well
 WINDOWS = ("contact-tm", "contact-end", "contact-rebound")
 
@@ -175,7 +187,7 @@ class Objective:
     def permanent_set_cost(self, xp, static_crush_m: float, norms) -> np.ndarray:
         """The permanent-set term of each set (see the module docstring)."""
         w = self.resolved_weights()["xp"]
-        rel = (np.asarray(xp, dtype=float) - static_crush_m) / max(static_crush_m, 1e-3)
+        rel = (np.asarray(xp, dtype=float) - static_crush_m) / max(static_crush_m, XP_SCALE_M)
         scale = float(norms["sae"][0]) if self.name == "sae-accel" else 1.0
         return w * scale * rel * rel
 

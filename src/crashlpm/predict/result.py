@@ -54,8 +54,15 @@ class PredictionRow:
     calibration_point : bool
         Speed and mass equal to the calibration test's.
     band : dict or None
-        ``{metric key: (low, high)}`` over the fit's ensemble (the central
-        value, ``metrics``, is the best fit's), where the fit has one.
+        ``{metric key: (low, high)}``: the range over the fit's ensemble
+        widened by the model-form allowance (the central value, ``metrics``,
+        is the best fit's and lies inside), where the fit has an ensemble.
+    band_ensemble : dict or None
+        ``{metric key: (low, high)}`` over the ensemble alone.
+    band_allowance : dict or None
+        ``{metric key: half-width}``: the model-form allowance added on each
+        side (see :mod:`crashlpm.predict.allowance`), where the fit records
+        its calibration tests.
     """
 
     speed_kmh: float
@@ -72,6 +79,8 @@ class PredictionRow:
     metrics2: dict | None = None
     calibration_point: bool = False
     band: dict | None = None
+    band_ensemble: dict | None = None
+    band_allowance: dict | None = None
 
     @property
     def label(self) -> str:
@@ -99,6 +108,10 @@ class PredictionRow:
             out["metrics2"] = {k: self.metrics2.get(k, math.nan) for k in METRIC_KEYS}
         if self.band is not None:
             out["band"] = {k: list(v) for k, v in self.band.items()}
+        if self.band_ensemble is not None:
+            out["band_ensemble"] = {k: list(v) for k, v in self.band_ensemble.items()}
+        if self.band_allowance is not None:
+            out["band_allowance"] = dict(self.band_allowance)
         return out
 
 
