@@ -256,12 +256,15 @@ def compare(rows: list[dict], truths: dict) -> list[dict]:
     """Per speed: prediction, truth, error and band membership of each compared metric.
 
     ``inside`` and ``width`` (the band's ``high - low``) are None where the
-    row has no band for that metric.
+    row has no band for that metric; ``inside_ensemble`` and
+    ``width_ensemble`` the same of the ensemble's range alone
+    (``band_ensemble``, before the model-form allowance), where the row has it.
     """
     out = []
     for row in rows:
         truth = truths[float(row["speed_kmh"])]
         band = row.get("band") or {}
+        ens = row.get("band_ensemble") or {}
         item = {"speed_kmh": float(row["speed_kmh"]), "warnings": len(row.get("warnings", []))}
         for key in COMPARED:
             if key not in truth:
@@ -274,6 +277,10 @@ def compare(rows: list[dict], truths: dict) -> list[dict]:
                 width = float(lo_hi[1]) - float(lo_hi[0])
             item[key] = {"pred": pred, "ref": ref, "error": pred - ref, "inside": inside,
                          "width": width}
+            e = ens.get(key)
+            if e is not None and None not in e:
+                item[key]["inside_ensemble"] = bool(float(e[0]) <= ref <= float(e[1]))
+                item[key]["width_ensemble"] = float(e[1]) - float(e[0])
         out.append(item)
     return out
 

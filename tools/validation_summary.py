@@ -3,6 +3,7 @@
 For every model and configuration, per subset (choose, hold-out): the
 worst and median |Cm error| at the speeds not calibrated on and at every
 speed, how often the truth lies inside the Cm band, the band widths, the
+same of the ensemble's range alone (before the model-form allowance), the
 largest tm, ASI and rebound errors and the CPU time of a fit; then, per
 reference, the Cm error and band width at each speed.
 
@@ -76,9 +77,9 @@ def _fmt(x, fmt: str) -> str:
 def summary(results: list[dict]) -> str:
     head = ("| model | config | set | runs | worst abs dCm, other speeds (cm) | median over "
             "references of their worst | median of all | no Cm | worst abs dCm, all speeds | Cm in band, all speeds | band width median / max "
-            "(cm) | worst abs dtm (ms) | worst abs dASI | rebound err 56 max (m/s) | "
+            "(cm) | Cm in the ensemble's range alone | its width median / max (cm) | worst abs dtm (ms) | worst abs dASI | rebound err 56 max (m/s) | "
             "fit CPU median / max (s) | with ensemble (runs) |")
-    out = [head, "|---|---|---|" + "---:|" * 13]
+    out = [head, "|---|---|---|" + "---:|" * 15]
     keys = sorted({(r["model"], r["config"]) for r in results},
                   key=lambda k: (list(CONFIGS).index(k[1]), k[0]))
     for model, config in keys:
@@ -101,6 +102,10 @@ def summary(results: list[dict]) -> str:
                    if c.get("inside") is not None]
             wid = [c["width"] * 100 for r in mine for c in _cells(r, "max_crush_m", SPEEDS_KMH)
                    if c.get("width") is not None]
+            ins_e = [c["inside_ensemble"] for r in mine
+                     for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "inside_ensemble" in c]
+            wid_e = [c["width_ensemble"] * 100 for r in mine
+                     for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "width_ensemble" in c]
             tm = [abs(c["error"]) * 1e3 for r in mine
                   for c in _cells(r, "time_of_max_crush_s", other)]
             asi = [abs(c["error"]) for r in mine for c in _cells(r, "asi", other)]
@@ -110,6 +115,9 @@ def summary(results: list[dict]) -> str:
             ens = [r["ensemble_cpu_s"] for r in mine if r.get("ensemble_cpu_s") is not None]
             band = f"{sum(ins)}/{len(ins)}" if ins else "n/a"
             widths = (f"{statistics.median(wid):.1f} / {max(wid):.1f}" if wid else "n/a")
+            widths += " | " + (f"{sum(ins_e)}/{len(ins_e)}" if ins_e else "n/a")
+            widths += " | " + (f"{statistics.median(wid_e):.1f} / {max(wid_e):.1f}"
+                               if wid_e else "n/a")
             cpus = (f"{statistics.median(cpu):.1f} / {max(cpu):.1f}" if cpu else "–")
             cpus += " | " + (f"{statistics.median(ens):.0f} / {max(ens):.0f} ({len(ens)})"
                              if ens else "–")

@@ -7,7 +7,8 @@ plastic unloading to its vehicle channel, predicts 40 to 72 km/h and writes
 ``fit.json``, ``metrics.json``, ``prediction.csv`` and ``report.html`` into
 ``DIR``. It then calibrates the same model to two tests of the car (56 and
 64 km/h, ``embedded:demo64``; ``fit2.json``, ``prediction2.csv``) and shows
-for both fits the prediction, its band over the fit's ensemble and the
+for both fits the prediction, its band (the fit's ensemble widened by the
+model-form allowance) and the
 generating model's own value, so that a new user sees how far a
 prediction can be trusted.
 """
@@ -90,7 +91,8 @@ def run(args: argparse.Namespace) -> int:
     for w in pred.to_dict().get("warnings", []):
         print(f"warning: {w}")
     print()
-    print("How sure is it? Cm (m): the prediction [its band over the fit's ensemble] and the "
+    print("How sure is it? Cm (m): the prediction [its band: the fit's ensemble widened by the "
+          "model-form allowance] and the "
           "generating model's own value")
     rows = []
     for r1, r2 in zip(pred.rows, pred2.rows):

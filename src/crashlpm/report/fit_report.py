@@ -163,8 +163,9 @@ svg { max-width: 100%; height: auto; }
 """
 
 
-_BAND_TEXT = ("Shaded: the band over the fit's ensemble (parameter sets that match the test "
-              "as well as the best one within the likelihood-ratio threshold). ")
+_BAND_TEXT = ("Shaded: the band, the range over the fit's ensemble (parameter sets that match "
+              "the test as well as the best one within the likelihood-ratio threshold) widened "
+              "by the model-form allowance. ")
 
 
 def page(title: str, body: str) -> str:
