@@ -99,6 +99,12 @@ def test_distance_counts_the_speed_and_mass_even_where_the_crush_hardly_changes(
 
 def test_a_models_coefficient_is_its_own_and_unvalidated_models_take_the_largest():
     assert form_coefficient("front-structure") == FORM_COEFFICIENTS["front-structure"]
+    assert form_coefficient("front-structure", {"segments": 12}) == \
+        FORM_COEFFICIENTS["front-structure"]
+    assert form_coefficient("kelvin-piecewise", {"unloading": "elastic"}) == \
+        FORM_COEFFICIENTS["kelvin-piecewise"]
+    assert form_coefficient("kelvin-piecewise", {"unloading": "plastic"}) == \
+        FORM_COEFFICIENTS["kelvin-piecewise:unloading=plastic"]
     assert form_coefficient("kelvin-linear") == FORM_COEFFICIENT == max(
         FORM_COEFFICIENTS.values())
 

@@ -60,7 +60,8 @@ __all__ = ["FORM_COEFFICIENT", "FORM_COEFFICIENTS", "form_coefficient", "TEST_AC
 
 #: growth of each model's form allowance per unit of relative distance from the nearest
 #: test (chosen on the validation family's "choose" subset; docs/validation.md)
-FORM_COEFFICIENTS = {"front-structure": 0.25, "kelvin-piecewise": 1.05}
+FORM_COEFFICIENTS = {"front-structure": 0.25, "kelvin-piecewise": 1.05,
+                     "kelvin-piecewise:unloading=plastic": 0.75}
 #: the coefficient of a model not validated on the family: the largest of them
 FORM_COEFFICIENT = max(FORM_COEFFICIENTS.values())
 #: relative accuracy of a test's measured metrics (the sensor's sensitivity)
@@ -126,9 +127,19 @@ def calibration_points(fit) -> tuple[CalibrationPoint, ...]:
     return tuple(p for p in out if p is not None)
 
 
-def form_coefficient(model: str) -> float:
-    """The coefficient of a model by name (:data:`FORM_COEFFICIENT` if not validated)."""
-    return FORM_COEFFICIENTS.get(str(model), FORM_COEFFICIENT)
+def form_coefficient(model: str, options: Mapping[str, Any] | None = None) -> float:
+    """The coefficient of a model by name and options (:data:`FORM_COEFFICIENTS`: the
+    most specific entry whose options the model has, ``NAME:KEY=VALUE``, then ``NAME``;
+    :data:`FORM_COEFFICIENT` for a model not validated)."""
+    opts = {str(k): str(v).lower() for k, v in (options or {}).items()}
+    best, best_n = None, -1
+    for key, kappa in FORM_COEFFICIENTS.items():
+        name, _, rest = key.partition(":")
+        want = dict(item.split("=", 1) for item in rest.split(",") if item)
+        if name == str(model) and all(opts.get(k) == v for k, v in want.items()) \
+                and len(want) > best_n:
+            best, best_n = kappa, len(want)
+    return FORM_COEFFICIENT if best is None else best
 
 
 def crush_distance(crush_m: float, points: Sequence[CalibrationPoint], *,

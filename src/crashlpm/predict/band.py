@@ -53,7 +53,7 @@ def with_band(pred, fit, grid, options: dict):
     members = [m for m in fit.ensemble or [] if isinstance(m, dict) and "parameters" in m
                and m.get("origin") != "best"]
     points = calibration_points(fit)
-    kappa = form_coefficient(fit.model)
+    kappa = form_coefficient(fit.model, fit.model_options)
     if not members and not points:
         return pred
     grid_points = [(m, v) for m, v in grid]
