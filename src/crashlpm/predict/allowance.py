@@ -55,8 +55,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["FORM_COEFFICIENT", "FORM_COEFFICIENTS", "form_coefficient", "TEST_ACCURACY", "CalibrationPoint", "calibration_points", "crush_distance",
-           "allowance", "widen"]
+__all__ = ["FORM_COEFFICIENT", "FORM_COEFFICIENTS", "TEST_ACCURACY", "CalibrationPoint",
+           "form_coefficient", "calibration_points", "crush_distance", "allowance", "widen"]
 
 #: growth of each model's form allowance per unit of relative distance from the nearest
 #: test (chosen on the validation family's "choose" subset; docs/validation.md)
