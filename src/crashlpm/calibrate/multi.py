@@ -199,6 +199,10 @@ def _shared_space(model, cases: list[_Case], bounds, fixed, free_line_ends) -> P
         fixed_all.update(model.line_ends(
             mutual_crush_m=big_x,
             closing_speed_mps=max(c.test.speed_mps + (c.test.speed2_mps or 0.0) for c in cases)))
+    if all(c.test.static_crush_m is None for c in cases) and callable(
+            getattr(model, "fixed_without_static_crush", None)):
+        # no measured set: the model's own choice for what only the set decides
+        fixed_all.update(model.fixed_without_static_crush())
     for c in cases:  # the restraint's ends of each test (occupant): the largest
         for k, v in dict(c.test.fixed or {}).items():
             fixed_all[k] = max(float(v), fixed_all.get(k, -math.inf))

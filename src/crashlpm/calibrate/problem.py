@@ -46,13 +46,20 @@ def finite_residuals(R: np.ndarray, bad: np.ndarray | None = None) -> np.ndarray
 
 def permanent_crush_rows(x: np.ndarray, force: np.ndarray) -> np.ndarray:
     """Crush (m) of each row when the force first returns to zero after the row's
-    maximum crush (the last crush when it never does)."""
+    maximum crush (the last crush when it never does), interpolated between the
+    two samples around the crossing so that it moves smoothly with the
+    parameters (least squares differentiates it)."""
     n = x.shape[1]
+    rows = np.arange(x.shape[0])
     im = np.argmax(x, axis=1)
     tol = 1e-6 * np.maximum(np.abs(force).max(axis=1), 1e-300)
     after = (np.arange(n)[None, :] >= im[:, None]) & (force <= tol[:, None])
     j = np.where(after.any(axis=1), np.argmax(after, axis=1), n - 1)
-    return x[np.arange(x.shape[0]), j]
+    i = np.maximum(j - 1, 0)
+    f0, f1 = force[rows, i] - tol, force[rows, j] - tol
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where((j > im) & (f0 > 0) & (f1 <= 0), f0 / (f0 - f1), 1.0)
+    return x[rows, i] + w * (x[rows, j] - x[rows, i])
 
 
 @dataclass

@@ -12,7 +12,9 @@ with ``r = 1 + (v / C)^(1/p)`` (Cowper-Symonds), or ``f_i = F(x_i) - c
 v(x_i)`` (viscous), or ``f_i = F(x_i)`` (rate-free). The unloading
 stiffness follows from the rebound: the force falls from ``F(tm)`` to zero
 while the crush recovers from ``Cm`` to the permanent set, ``ku ~ F(tm) /
-(Cm - x_p)``.
+(Cm - x_p)``; with a measured static crush ``xs`` and an unloading curve
+whose shape ``ku_shape`` moves the set (``xp = Cm - q F / ku``), ``q ~
+(Cm - xs) ku / Fs(Cm)``.
 
 :func:`pulse_population` draws the parameters the pulse leaves open (the
 rate law's) from a Latin hypercube of their box, computes the nodes and
@@ -125,6 +127,9 @@ def pulse_population(problem, size: int, seed: int) -> np.ndarray | None:
     names = space.names
     ku_col = names.index("ku") if "ku" in names and "ku" not in space.fixed else None
     kus = [c[3] for c in curves if c[3] is not None and math.isfinite(c[3])]
+    q_col = names.index("ku_shape") if "ku_shape" in names and "ku_shape" not in space.fixed \
+        else None
+    sets = [p.static_crush_m for p in tests if getattr(p, "static_crush_m", None) is not None]
     for j in range(n_pulse):
         est = np.zeros(n + 1)
         cnt = np.zeros(n + 1)
@@ -151,5 +156,10 @@ def pulse_population(problem, size: int, seed: int) -> np.ndarray | None:
         if ku_col is not None and kus:
             ku = float(np.exp(np.mean(np.log(kus))))
             P[j, ku_col] = ku * (math.exp(SPREAD * rng.standard_normal()) if j else 1.0)
+        if q_col is not None and ku_col is not None and sets and fs[n] > 0:
+            # the shape that puts the set at the static crush
+            q = (xn - float(np.mean(sets))) * P[j, ku_col] / fs[n]
+            q *= math.exp(SPREAD * rng.standard_normal()) if j else 1.0
+            P[j, q_col] = min(max(q, space.lower[q_col]), space.upper[q_col])
     Z[:n_pulse] = space.encode(P)
     return Z

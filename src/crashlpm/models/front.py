@@ -17,13 +17,33 @@ rate law (``rate=``)
     is ``Fs(x) (1 + (v / C)^(1/p))``, the Cowper-Symonds form of strain-rate
     hardening with ``rate_c`` = C (m/s) and ``rate_p`` = p (>= 1);
     ``"viscous"``: ``Fs(x) + c v`` with ``c`` (N s/m); ``None``: rate-free.
-unloading
+unloading (``unloading_curve=``)
     elasto-plastic, as every crushed front is: below the largest crush
-    ``xm`` reached (force ``Fm = Fs(xm)``) the structure unloads and reloads
-    along its own stiffness ``ku`` (N/m), ``F = max(0, Fm + ku (x - xm))``,
-    to the permanent set ``xp = xm - Fm / ku``, where it leaves the barrier
-    (which never pulls); reloading follows the line back to ``(xm, Fm)``
-    and then the loading curve. The energy given back is ``Fm^2 / (2 ku)``.
+    ``xm`` reached (force ``Fm = Fs(xm)``) the structure unloads, from its
+    own stiffness ``ku`` (N/m) at ``(xm, Fm)``, to the permanent set
+    ``xp``, where it leaves the barrier (which never pulls); reloading
+    follows the same curve back to ``(xm, Fm)`` and then the loading curve.
+
+    * ``"line"`` (default): ``F = max(0, Fm + ku (x - xm))`` to ``xp = xm -
+      Fm / ku``; it gives back ``Fm^2 / (2 ku)``. The recovery ``xm - xp``
+      and the energy given back (the rebound) are tied by ``ku``.
+    * ``"bilinear"``: a crushed sheet-metal front unloads steeply at first
+      (its elastic spring-back) and then recovers a long tail at low force
+      (folds and buckled walls springing back). The line of stiffness
+      ``ku`` down to the force ``b Fm`` (``b`` =
+      :data:`TAIL_FRACTION`), then a line from there to ``(xp, 0)``, with
+      ``xp = xm - q Fm / ku`` and the shape ``q = ku_shape >= 1`` (the
+      recovery over the line's; ``q = 1`` is the line). The tail's
+      stiffness is ``b ku / (q - 1 + b)``; the energy given back
+      ``Fm^2 (1 + b (q - 1)) / (2 ku)``: the tail moves the set by ``(q -
+      1) Fm / ku`` and adds only the fraction ``b (q - 1)`` to the energy.
+    * ``"power"``: ``F = Fm s^q``, ``s = (x - xp) / (xm - xp)``, the same
+      ``xp`` and stiffness ``ku`` at ``xm``; it gives back ``q Fm^2 / ((q
+      + 1) ku)``. It meets zero force tangentially: for the ``q`` of a
+      real test (about 10 to 20) the force is below a millionth of its
+      peak a third of the recovery before ``xp``, so the crush at which
+      the barrier force returns to zero is not ``xp``; the tail line of
+      ``"bilinear"`` ends with a finite stiffness.
 
 Along one crash pulse crush and crush rate rise and fall together, so one
 test cannot tell a rate law from the shape of ``Fs``: the curve takes what
@@ -32,8 +52,9 @@ the rate parameters are free within their bounds and only the product
 matters (see docs/calibration.md).
 
 The kernel is the single-mass one of :mod:`crashlpm.models.kernel_sdof`
-with the stiffness line read as a force (``plastic == 2``): one compiled
-signature for every one-mass family.
+with the stiffness line read as a force (``plastic`` 2, 3 and 4 for the
+line, power and two-line unloading): one compiled signature for every
+one-mass family.
 """
 
 from __future__ import annotations
@@ -50,18 +71,45 @@ from .engine import Prepared
 from .engine_sdof import contact_limits, run_sdof
 from .params import ParameterSpec
 
-__all__ = ["FrontStructureModel", "RATE_LAWS", "front_specs"]
+__all__ = ["FrontStructureModel", "RATE_LAWS", "UNLOADING_CURVES", "front_specs",
+           "unloading_energy_factor"]
 
 #: rate laws of the front structure
 RATE_LAWS = (None, "cowper-symonds", "viscous")
+#: unloading curves of the front structure and their kernel codes (``plastic``)
+UNLOADING_CURVES = {"line": 2, "power": 3, "bilinear": 4}
+#: force at which the ``bilinear`` unloading turns from the steep line to its tail,
+#: a fraction of the force at the largest crush: a low tail (on NHTSA test 10146
+#: the pulse after its separation is within +-20 kN of zero, 5 % of the 420 kN at
+#: Cm), yet one a barrier force of a millionth of its peak tells from zero
+TAIL_FRACTION = 0.005
 #: speed (fraction of v0) at which the Cowper-Symonds tangent damping is taken for
 #: the step guard: its slope is infinite at v = 0 for p > 1, but only over the
 #: one or two steps around the turn, where the force is bounded
 _RATE_GUARD_SPEED = 0.01
+#: upper bound and typical value of the unloading shape ``ku_shape``
+SHAPE_MAX = 100.0
+SHAPE_TYPICAL = 5.0
 
 
-def front_specs(segments: int, rate: str | None) -> tuple[ParameterSpec, ...]:
-    """Parameters of a front structure with ``segments`` segments and rate law ``rate``."""
+def unloading_energy_factor(curve: str, q, tail: float = TAIL_FRACTION) -> np.ndarray:
+    """Energy an unloading curve gives back from ``(xm, Fm)`` to its set, in units
+    of ``Fm^2 / ku``: ``1/2`` for the line, ``(1 + b (q - 1)) / 2`` for the
+    two lines (``b = tail``), ``q / (q + 1)`` for the power law."""
+    q = np.asarray(q, dtype=float)
+    if curve == "line":
+        return np.full_like(q, 0.5)
+    if curve == "bilinear":
+        return 0.5 * (1.0 + tail * (q - 1.0))
+    if curve == "power":
+        return q / (q + 1.0)
+    raise InputError(f"unknown unloading curve {curve!r} (expected {', '.join(UNLOADING_CURVES)})")
+
+
+def front_specs(segments: int, rate: str | None,
+                unloading_curve: str = "line") -> tuple[ParameterSpec, ...]:
+    """Parameters of a front structure with ``segments`` segments, rate law ``rate``
+    and an unloading curve (``ku_shape`` last for a curve other than the line)."""
     n = int(segments)
     specs = [ParameterSpec(f"f{i}", "N", 0.0, 3.0e6, 1.0e5 + 3.0e5 * i / n,
                            f"crush force at crush {i}/{n} x{n}", "force") for i in range(n + 1)]
@@ -83,6 +131,11 @@ def front_specs(segments: int, rate: str | None) -> tuple[ParameterSpec, ...]:
     elif rate == "viscous":
         specs.append(ParameterSpec("c", "N*s/m", 0.0, 1.0e6, 5.0e3,
                                    "viscous damping of the crushing structure", "damping"))
+    if unloading_curve != "line":
+        specs.append(ParameterSpec(
+            "ku_shape", "1", 1.0, SHAPE_MAX, SHAPE_TYPICAL,
+            "recovery of the unloading over the line's Fm / ku (>= 1; 1: the line)",
+            "ratio", positive=True))
     return tuple(specs)
 
 
@@ -101,11 +154,15 @@ class FrontStructureModel(Model):
     contact : {"compression"}
         The barrier pushes only (the only rule: the structure leaves the
         barrier at its permanent set).
+    unloading_curve : {"line", "bilinear", "power"}
+        Unloading curve, see the module docstring (a curve other than the
+        line adds the parameter ``ku_shape``).
     """
 
     segments: int = 12
     rate: str | None = "cowper-symonds"
     contact: str = "compression"
+    unloading_curve: str = "line"
     _specs: tuple[ParameterSpec, ...] = field(init=False, repr=False)
 
     body_names: ClassVar[tuple[str, ...]] = ("vehicle",)
@@ -122,7 +179,11 @@ class FrontStructureModel(Model):
         if self.contact != "compression":
             raise InputError(f"model 'front-structure' has contact 'compression' only, got "
                              f"{self.contact!r}")
-        object.__setattr__(self, "_specs", front_specs(int(self.segments), self.rate))
+        if self.unloading_curve not in UNLOADING_CURVES:
+            raise InputError(f"unknown unloading_curve {self.unloading_curve!r} (expected "
+                             f"{', '.join(UNLOADING_CURVES)})")
+        object.__setattr__(self, "_specs", front_specs(int(self.segments), self.rate,
+                                                       self.unloading_curve))
 
     @property
     def name(self) -> str:  # type: ignore[override]
@@ -133,7 +194,23 @@ class FrontStructureModel(Model):
         return self._specs
 
     def options(self) -> dict[str, Any]:
-        return {"segments": int(self.segments), "rate": self.rate, "contact": self.contact}
+        out = {"segments": int(self.segments), "rate": self.rate, "contact": self.contact}
+        if self.unloading_curve != "line":
+            out["unloading_curve"] = self.unloading_curve
+        return out
+
+    def _shape(self, P) -> np.ndarray:
+        """The unloading shape ``q`` of each set (1 for the line)."""
+        if self.unloading_curve == "line":
+            return np.ones(P.shape[0])
+        return P[:, -1]
+
+    def fixed_without_static_crush(self) -> dict[str, float]:
+        """Parameters a calibration holds when the test has no static crush: the
+        shape (the line, ``ku_shape = 1``). The pulse alone does not separate
+        the recovery from the energy it gives back (its tail is at low force),
+        so without a measured set the shape would wander to its bounds."""
+        return {} if self.unloading_curve == "line" else {"ku_shape": 1.0}
 
     # -- the force table as kernel coefficients -----------------------------------------
     def coefficients(self, P, *, extrapolation: str = "linear") -> ElementCoefficients:
@@ -181,12 +258,18 @@ class FrontStructureModel(Model):
             i = int(np.argmax(P[:, n + 4] < 1.0))
             raise ParameterError(f"set {i}: parameter 'rate_p' must be >= 1, "
                                  f"got {P[i, n + 4]!r}")
+        q = self._shape(P)
+        if (q < 1.0).any():
+            i = int(np.argmax(q < 1.0))
+            raise ParameterError(f"set {i}: parameter 'ku_shape' must be >= 1, got {q[i]!r}")
         ns = P.shape[0]
-        body = np.zeros((5, ns))
+        body = np.zeros((7, ns))
         body[0] = 1.0 / m1
         body[1] = v1
         body[2] = P[:, n + 2]
         body[3], body[4] = self._rate_rows(P)
+        body[5] = q
+        body[6] = TAIL_FRACTION
         coef = self.coefficients(P, extrapolation=extrapolation)
         return Prepared(n_sets=ns, masses=m1[:, None], speeds=v1[:, None],
                         args={"coef": coef, "body": body, "P": P})
@@ -195,12 +278,16 @@ class FrontStructureModel(Model):
         gate, floor = contact_limits(self.contact)
         maps = np.zeros((1, 2, prep.n_sets))
         return run_sdof(prep.args["coef"], prep.args["body"], maps, ref, wts, code,
-                        plastic=2, gate=gate, floor=floor, dt=dt, n=n,
+                        plastic=UNLOADING_CURVES[self.unloading_curve], gate=gate,
+                        floor=floor, dt=dt, n=n,
                         store=store, nterm=nterm, fusable=False)
 
     def _permanent_set(self, prep, track):
+        body = prep.args["body"]
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.maximum(track[0] - track[2] / prep.args["body"][2], 0.0)
+            if self.unloading_curve == "line":
+                return np.maximum(track[0] - track[2] / body[2], 0.0)
+            return np.maximum(track[0] - body[5] * track[2] / body[2], 0.0)
 
     def _responses(self, prep, out, t):
         x, v, a, f = (np.ascontiguousarray(out[k].T)[:, None, :] for k in range(4))
@@ -245,28 +332,62 @@ class FrontStructureModel(Model):
         rinv, pinv = self._rate_rows(P)
         return 1.0 + (np.maximum(np.asarray(v, float), 0.0) * rinv[0]) ** pinv[0]
 
+    def unloading_force(self, params, x, max_crush_m: float, *,
+                        extrapolation: str = "linear") -> np.ndarray:
+        """Force (N) of the unloading curve from ``max_crush_m`` at crushes
+        ``x <= max_crush_m`` (0 below zero crush), no rate factor."""
+        p = self.vector(params)
+        ku = float(p[int(self.segments) + 2])
+        q = float(self._shape(p[None, :])[0])
+        xm = float(max_crush_m)
+        fm = float(self.spring_force(params, xm, extrapolation=extrapolation))
+        x = np.asarray(x, dtype=float)
+        if self.unloading_curve == "line" or q == 1.0:
+            f = np.maximum(fm + ku * (x - xm), 0.0)
+        elif self.unloading_curve == "power":
+            f = fm * np.maximum(1.0 + ku * (x - xm) / (q * max(fm, 1e-300)), 0.0) ** q
+        else:
+            b = TAIL_FRACTION
+            f = np.maximum(np.maximum(fm + ku * (x - xm),
+                                      b * (ku * (x - xm) + q * fm) / (q - 1.0 + b)), 0.0)
+        return np.where(x >= 0, f, 0.0)
+
     def hysteresis_force(self, params, x_path, *, extrapolation: str = "linear") -> np.ndarray:
         """Quasi-static structure force (N) along a prescribed crush path ``x_path``
         (m, any sequence of loading, unloading and reloading): the loading curve
-        at a new largest crush, else the unloading line ``max(0, Fm + ku (x -
-        xm))``; no rate factor (``v = 0``). The rule of the compiled kernel,
-        in plain numpy, for drawing hysteresis loops."""
-        p = self.vector(params)
-        ku = float(p[int(self.segments) + 2])
+        at a new largest crush, else the unloading curve from the largest crush
+        so far (:meth:`unloading_force`; the line ``max(0, Fm + ku (x - xm))``
+        by default); no rate factor (``v = 0``). The rule of the compiled
+        kernel, in plain numpy, for drawing hysteresis loops."""
         x = np.asarray(x_path, dtype=float).ravel()
         fs = self.spring_force(params, x, extrapolation=extrapolation)
         out = np.empty_like(x)
-        xm, fm = 0.0, 0.0
+        xm = 0.0
         for i, (xi, fi) in enumerate(zip(x, fs)):
             if xi >= xm:
-                xm, fm = xi, fi
+                xm = xi
                 out[i] = fi
             else:
-                out[i] = max(fm + ku * (xi - xm), 0.0) if xi >= 0 else 0.0
+                out[i] = float(self.unloading_force(params, xi, xm,
+                                                    extrapolation=extrapolation))
         return out
 
+    def unloading_energy(self, params, max_crush_m: float) -> float:
+        """Energy (J) the unloading curve gives back from ``max_crush_m`` to the
+        permanent set: ``Fm^2 / ku`` times :func:`unloading_energy_factor` (the
+        integral of the curve; a set below zero crush is not cut off here)."""
+        p = self.vector(params)
+        ku = float(p[int(self.segments) + 2])
+        q = float(self._shape(p[None, :])[0])
+        fm = float(self.spring_force(params, max_crush_m))
+        return fm * fm / ku * float(unloading_energy_factor(self.unloading_curve, q))
+
     def permanent_set(self, params, max_crush_m: float) -> float:
-        """Permanent crush after unloading from ``max_crush_m``: ``xm - Fs(xm)/ku``, m."""
+        """Permanent crush after unloading from ``max_crush_m``: ``xm - q Fs(xm)/ku``, m
+        (``q = 1`` for the line)."""
         p = self.vector(params)
         fm = float(self.spring_force(params, max_crush_m))
-        return float(max_crush_m) - fm / float(p[int(self.segments) + 2])
+        q = float(self._shape(p[None, :])[0])
+        if self.unloading_curve == "line":
+            return float(max_crush_m) - fm / float(p[int(self.segments) + 2])
+        return float(max_crush_m) - q * fm / float(p[int(self.segments) + 2])

@@ -23,7 +23,13 @@ Plastic unloading is elasto-plastic: below the largest crush reached
 ``(xm, Fm)`` the spring force is ``max(0, Fm + ku (x - xm))``, the line of
 the structure's own unloading stiffness ``ku`` to the permanent set
 ``xm - Fm / ku``; it reloads along the same line back to ``(xm, Fm)`` and
-then follows the loading curve.
+then follows the loading curve. A tabulated force may unload along a
+curve instead (``plastic`` 3 and 4), of stiffness ``ku`` at ``(xm, Fm)``
+and a shape ``q >= 1`` that moves the permanent set to ``xp = xm - q Fm /
+ku``: the power law ``F = Fm s^q``, ``s = (x - xp) / (xm - xp)`` (3), or
+the line down to the force ``b Fm`` and from there a line to ``(xp, 0)``
+(4, ``b`` the tail fraction of ``par``); ``q = 1`` is the line, computed
+as the line.
 
 Each pass writes at most five arrays: with more, LLVM cannot prove the
 arrays distinct with few runtime checks and does not vectorise the loop.
@@ -55,13 +61,14 @@ EULER, VERLET, RK4 = 0, 1, 2
 T_XMAX, T_KCMIN, T_FMAX = 0, 1, 2
 
 #: rows of the parameter matrix ``par`` (n_rows, n_sets): the body first
-#: (``1/m``, initial speed, unloading stiffness, ``1/C``, ``1/p``) ...
-P_MINV, P_V0, P_UNLOAD, P_RINV, P_PINV = 0, 1, 2, 3, 4
+#: (``1/m``, initial speed, unloading stiffness, ``1/C``, ``1/p``, unloading shape
+#: ``q`` and tail fraction ``b``) ...
+P_MINV, P_V0, P_UNLOAD, P_RINV, P_PINV, P_SHAPE, P_TAIL = 0, 1, 2, 3, 4, 5, 6
 #: ... then the element's ten line rows (``ElementCoefficients.lin``: ``k0 k1
 #: k2 xlo xhi c0 c1 c2 vlo vhi``) ...
-P_LIN = 5
+P_LIN = 7
 #: ... then its hinges, four blocks of ``S_HINGES`` rows: ``hk``, ``hb``, ``hc``, ``hw``
-P_HINGE = 15
+P_HINGE = 17
 
 #: entries of the settings vector ``cfg`` (float64; the integers are exact)
 S_SCHEME, S_PLASTIC, S_FAST, S_NTERM, S_GATE, S_FLOOR, S_DT, S_N, S_STORE, S_HINGES = range(10)
@@ -78,8 +85,10 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
         Per set, rows ``P_*``: the body (``1/m``, 1/kg; initial speed,
         m/s; unloading stiffness: the ratio to the secant stiffness at the
         largest crush with ``plastic == 1``, the stiffness itself in N/m
-        with ``plastic == 2``; ``1/C``, s/m, and ``1/p`` of the rate factor
-        ``1 + (v/C)^(1/p)``, read with ``plastic == 2`` only), then the
+        with ``plastic >= 2``; ``1/C``, s/m, and ``1/p`` of the rate factor
+        ``1 + (v/C)^(1/p)``, read with ``plastic >= 2`` only; the unloading
+        shape ``q`` and tail fraction ``b``, read with ``plastic`` 3 and 4),
+        then the
         barrier element's coefficients
         (:class:`~crashlpm.models.elements.ElementCoefficients`: ``lin``,
         then ``hk``, ``hb``, ``hc``, ``hw``). The fused path needs exactly
@@ -90,7 +99,8 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
         1 velocity Verlet, 2 RK4;
         ``S_PLASTIC`` unloading (0 elastic; 1 plastic, the secant-form
         spring ``k(x) x``; 2 plastic, the stiffness line read as a tabulated
-        force ``F(x)`` times the rate factor while loading);
+        force ``F(x)`` times the rate factor while loading; 3 and 4 the same
+        with the power-law and the two-line unloading curve);
         ``S_FAST`` 1: use the fused path;
         ``S_NTERM`` 1: only ``sum w|da|`` of the first body (Munyazikwiye
         et al. 2018, Eq. 7), 4: all terms;
@@ -134,6 +144,8 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
     # tabulated force (plastic == 2): 1/C (s/m) and 1/p of the rate factor
     rinv = par[P_RINV]
     pinv = par[P_PINV]
+    shape = par[P_SHAPE]
+    tail = par[P_TAIL]
     sc = np.empty((22, ns))
     XS, VS, F, XC, VC = sc[0], sc[1], sc[2], sc[3], sc[4]
     K0, C0 = sc[5], sc[6]
@@ -286,9 +298,21 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
                         ku = ratio[j] * fm / max(xm, 1e-300) if plastic == 1 else ratio[j]
                         if xx >= xm:
                             vr = max(VS[j], 0.0) * rinv[j]
-                            fs = fl * (1.0 + vr ** pinv[j]) if plastic == 2 else fl
-                        else:
+                            fs = fl * (1.0 + vr ** pinv[j]) if plastic >= 2 else fl
+                        elif plastic <= 2 or shape[j] == 1.0:
                             fs = max(fm + ku * (xx - xm), 0.0)
+                        elif plastic == 3:
+                            # Fm s^q, s = (x - xp) / (xm - xp), xm - xp = q Fm / ku
+                            q = shape[j]
+                            s = max(1.0 + ku * (xx - xm) / (q * max(fm, 1e-300)), 0.0)
+                            fs = fm * s ** q
+                        else:
+                            # the line down to b Fm, then the tail line to (xp, 0):
+                            # stiffness b ku / (q - 1 + b), xm - xp = q Fm / ku
+                            q = shape[j]
+                            b = tail[j]
+                            dx = xx - xm
+                            fs = max(fm + ku * dx, b * (ku * dx + q * fm) / (q - 1.0 + b), 0.0)
                         f = fs + max(c, 0.0) * VS[j]
                         F[j] = max(f, floor) if inside else 0.0
                 # -- update ----------------------------------------------------------
@@ -356,7 +380,7 @@ def pack_sdof(lin, hk, hb, hc, hw, body, *, scheme: int, plastic: int, fast: int
               hinges: int | None = None):
     """``(par, cfg)`` of :func:`sdof_kernel` from an element's coefficients
     (``lin`` (10, n_sets), hinges (n_hinges, n_sets) each) and ``body`` (up to
-    five rows ``P_MINV..P_PINV``; rows not given are zero). ``hinges`` pads
+    seven rows ``P_MINV..P_TAIL``; rows not given are zero). ``hinges`` pads
     the hinge blocks to that many rows (zero slope change at +inf adds
     nothing: the fused path takes exactly two)."""
     nh0 = hk.shape[0]

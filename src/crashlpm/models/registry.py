@@ -47,7 +47,7 @@ MODEL_OPTIONS: dict[str, tuple[str, ...]] = {
     "kelvin-linear": ("contact", "unloading"),
     "kelvin-cubic": ("contact", "unloading"),
     "kelvin-piecewise": ("breakpoints", "contact", "unloading"),
-    "front-structure": ("segments", "rate", "contact"),
+    "front-structure": ("segments", "rate", "contact", "unloading_curve"),
     "occupant": ("variant", "breakpoints", "slack_m", "slack_rule", "contact", "unloading",
                  "segments", "rate"),
     "two-vehicle": ("variant", "breakpoints", "contact"),
@@ -112,6 +112,8 @@ def infer_options(name: str, names) -> dict[str, Any]:
         if names:
             out["rate"] = ("cowper-symonds" if "rate_c" in names
                            else "viscous" if "c" in names else None)
+            if "ku_shape" in names:
+                out["unloading_curve"] = "bilinear"
     elif name == "occupant":
         if _count(names, "f") >= 2:
             out["variant"] = "front"
