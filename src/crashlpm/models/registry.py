@@ -82,13 +82,19 @@ def get_model(name: str, **options: Any) -> Model:
 FIT_DEFAULTS: dict[str, dict[str, Any]] = {
     "occupant": {"variant": "front", "slack_m": "fit"},
     "double-smd": {"unloading": "plastic"},
+    # the unloading that meets both the rebound and a measured static crush
+    # (docs/models.md, front-structure); without a static crush its shape is held
+    # at the line's
+    "front-structure": {"unloading_curve": "bilinear"},
 }
 _SHAPING = ("variant", "unloading", "breakpoints", "segments", "rate")
+#: the options that replace a model's fit defaults, where not every shaping option does
+_SHAPING_OF = {"front-structure": ("unloading_curve",)}
 
 
 def fit_default_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """The :data:`FIT_DEFAULTS` of model ``name`` unless ``options`` shape it already."""
-    if any(k in options for k in _SHAPING):
+    if any(k in options for k in _SHAPING_OF.get(name, _SHAPING)):
         return {}
     return dict(FIT_DEFAULTS.get(name, {}))
 
