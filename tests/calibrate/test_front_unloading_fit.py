@@ -66,3 +66,18 @@ def test_v10146_default_fit_meets_the_static_crush_and_the_rebound(v10146):
     assert abs(mm["max_crush_m"] - mt["max_crush_m"]) < 0.01
     assert abs(mm["time_of_max_crush_s"] - mt["time_of_max_crush_s"]) < 0.002
     assert res.iso18571["overall"] >= 0.90
+
+
+def test_permanent_crush_of_the_residuals_is_interpolated_at_the_crossing():
+    """Least squares differentiates the set: between samples it must move with the
+    crossing, not jump from sample to sample."""
+    from crashlpm.calibrate.problem import permanent_crush_rows
+
+    x = np.linspace(0.0, 1.0, 11)
+    xx = np.concatenate([x, x[::-1][1:]])[None, :]           # load to 1, unload to 0
+    for xp in (0.33, 0.37, 0.61):
+        force = np.where(np.arange(xx.shape[1]) <= 10, 1.0e5 * xx[0],
+                         np.maximum(1.0e5 * (xx[0] - xp) / (1.0 - xp), 0.0))[None, :]
+        assert permanent_crush_rows(xx, force)[0] == pytest.approx(xp, abs=1e-6)
+    # a force that never returns to zero: the last crush
+    assert permanent_crush_rows(x[None, :], 1.0 + x[None, :])[0] == 1.0

@@ -46,20 +46,26 @@ def finite_residuals(R: np.ndarray, bad: np.ndarray | None = None) -> np.ndarray
 
 def permanent_crush_rows(x: np.ndarray, force: np.ndarray) -> np.ndarray:
     """Crush (m) of each row when the force first returns to zero after the row's
-    maximum crush (the last crush when it never does), interpolated between the
-    two samples around the crossing so that it moves smoothly with the
-    parameters (least squares differentiates it)."""
+    maximum crush (the last crush when it never does). Between samples the
+    crossing is where the line through the last two loaded samples meets
+    zero (kept between the last loaded sample and the first unloaded one),
+    so that it moves smoothly with the parameters: least squares
+    differentiates it."""
     n = x.shape[1]
     rows = np.arange(x.shape[0])
     im = np.argmax(x, axis=1)
     tol = 1e-6 * np.maximum(np.abs(force).max(axis=1), 1e-300)
     after = (np.arange(n)[None, :] >= im[:, None]) & (force <= tol[:, None])
-    j = np.where(after.any(axis=1), np.argmax(after, axis=1), n - 1)
-    i = np.maximum(j - 1, 0)
-    f0, f1 = force[rows, i] - tol, force[rows, j] - tol
+    hit = after.any(axis=1)
+    j = np.where(hit, np.argmax(after, axis=1), n - 1)
+    xj = x[rows, j]
+    i, h = np.maximum(j - 1, 0), np.maximum(j - 2, 0)
+    xi, xh, fi, fh = x[rows, i], x[rows, h], force[rows, i], force[rows, h]
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.where((j > im) & (f0 > 0) & (f1 <= 0), f0 / (f0 - f1), 1.0)
-    return x[rows, i] + w * (x[rows, j] - x[rows, i])
+        xc = xi - fi * (xi - xh) / (fi - fh)
+    lo, hi = np.minimum(xi, xj), np.maximum(xi, xj)
+    ok = hit & (h >= im) & (j >= 2) & np.isfinite(xc)
+    return np.where(ok, np.clip(np.where(ok, xc, xj), lo, hi), xj)
 
 
 @dataclass

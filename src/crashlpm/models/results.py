@@ -265,7 +265,8 @@ class ObjectiveTerms:
         The step was beyond the stability limit over the range the set met.
     permanent_set_m : ndarray, shape (n_sets,), optional
         Permanent set of the structure's spring after unloading from the
-        largest crush, ``xm - Fm / ku`` (m), for models with plastic
+        largest crush, ``xm - Fm / ku`` (m; ``xm - q Fm / ku`` for the front
+        structure's unloading curves of shape ``q``), for models with plastic
         unloading; None otherwise.
     """
 
