@@ -54,8 +54,8 @@ def test_with_a_static_crush_the_set_follows_it():
 
 @pytest.mark.slow
 def test_v10146_default_fit_meets_the_static_crush_and_the_rebound(v10146):
-    """Measured (seeds 0-3): Cm 0.7425-0.7429 m (test 0.7505), tm 74.4 ms (74.2),
-    rebound -2.19 m/s (-2.51), permanent crush 0.539-0.554 m (static crush 0.518),
+    """Measured (seeds 0-3): Cm 0.7427-0.7429 m (test 0.7505), tm 74.4 ms (74.2),
+    rebound -2.19 m/s (-2.51), permanent crush 0.541-0.544 m (static crush 0.518),
     ISO/TS 18571 0.911 (docs/calibration.md)."""
     model = get_model("front-structure", **fit_default_options("front-structure", {}))
     res = calibrate(str(v10146), model, channel=93, seed=0)
