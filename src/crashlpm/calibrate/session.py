@@ -97,6 +97,10 @@ def calibrate(
     model : str or crashlpm.models.Model
         A registry name (with ``model_options``) or a model value; default
         :data:`~crashlpm.calibrate.defaults.DEFAULT_MODEL` (``front-structure``).
+        A name whose options shape none of its form takes the fit defaults of
+        :data:`~crashlpm.models.FIT_DEFAULTS` (the elasto-plastic two-mass
+        models, the occupant's fitted slack, front-structure's two-line
+        unloading), as ``crashlpm fit`` does; a model value is used as it is.
     channel : int or str, optional
         The vehicle's acceleration channel (the only one if omitted);
         ``"93+94"`` averages channels (the provenance's ``average`` keeps the
@@ -133,11 +137,12 @@ def calibrate(
     -------
     Fit
     """
-    from ..models import Model, get_model
+    from ..models import Model, fit_default_options, get_model
     from .fitfile import speed_in_mps
 
-    if isinstance(model, str):
-        model = get_model(model, **dict(model_options or {}))
+    if isinstance(model, str):  # a name takes the fit's defaults, as `crashlpm fit` does
+        options = dict(model_options or {})
+        model = get_model(model, **{**fit_default_options(model, options), **options})
     elif not isinstance(model, Model):
         raise InputError(f"model must be a model name or a crashlpm.models model, got {model!r}")
     elif model_options:
