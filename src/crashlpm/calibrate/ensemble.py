@@ -117,6 +117,7 @@ def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 4
     """Least squares of the ``free`` box coordinates from ``z0``, the rest held."""
     from scipy.optimize import least_squares
 
+    from .polish import compress
     from .problem import finite_residuals
 
     idx = np.flatnonzero(free)
@@ -137,9 +138,9 @@ def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 4
         Z = np.repeat(base[None], U.shape[0], axis=0)
         Z[:, idx] = U
         R = finite_residuals(problem.residuals(Z))
-        cache["J"] = ((R[1:] - R[0]) / steps[:, None]).T
+        f, cache["J"] = compress(R[0], (R[1:] - R[0]) / steps[:, None])
         cache["u"] = u.copy()
-        return R[0]
+        return f
 
     def jac(u):
         if "u" not in cache or not np.array_equal(cache["u"], u):

@@ -42,6 +42,36 @@ def _fd_points(z: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     return Z, steps
 
 
+def compress(r: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The least-squares problem ``(r, J)`` at one point, in ``dim + 1`` rows.
+
+    ``r`` is the residual vector (``m``, every sample of the window), ``J``
+    its Jacobian by rows of parameters, ``(dim, m)``. Returns ``(f, Jf)``,
+    ``f`` of length ``dim + 1`` and ``Jf`` ``(dim + 1, dim)``, with
+    ``|f|^2 = |r|^2``, ``Jf^T Jf = J J^T`` and ``Jf^T f = J r``, so that the
+    Gauss-Newton model ``|r + J^T p|^2`` is the same for every step ``p``:
+    scipy's trust-region reflective method (its cost, gradient, Jacobian
+    scaling and steps) cannot tell the two apart, but factors a ``(dim + 1)
+    x dim`` matrix per iteration instead of one of thousands of rows. From
+    the eigen-decomposition ``J J^T = V L V^T``: ``Jf = [L^(1/2) V^T; 0]``,
+    ``f = [L^(-1/2) V^T J r; |r - projection on the span of J^T|]``;
+    directions ``J`` cannot see (eigenvalues below 1e-14 of the largest)
+    are rows of zeros.
+    """
+    dim = J.shape[0]
+    lam, V = np.linalg.eigh(J @ J.T)
+    g = V.T @ (J @ r)
+    top = float(lam[-1]) if lam.size else 0.0
+    keep = lam > max(top, 0.0) * 1e-14
+    root = np.sqrt(np.where(keep, lam, 1.0))
+    u = np.where(keep, g / root, 0.0)
+    rest = max(float(r @ r) - float(u @ u), 0.0)
+    f = np.append(u, math.sqrt(rest))
+    Jf = np.zeros((dim + 1, dim))
+    Jf[:dim] = np.where(keep, root, 0.0)[:, None] * V.T
+    return f, Jf
+
+
 def _starts(problem, seed: int, starts: int, screen: int, x0: np.ndarray | None):
     if x0 is not None:
         return [np.clip(np.asarray(x0, float), 0.0, 1.0)]
@@ -74,9 +104,14 @@ def run_lsq(problem, seed, starts, screen, max_iterations, tol, fd_step, x0=None
         def fun(z, cache=cache):
             Z, steps = _fd_points(z, fd_step)
             R = finite_residuals(problem.residuals(Z))
-            cache["J"] = (R[1:] - R[0]) / steps[:, None]
+            J = (R[1:] - R[0]) / steps[:, None]
             cache["z"] = z.copy()
-            return R[0]
+            if loss != "linear":
+                cache["J"] = J
+                return R[0]
+            f, Jf = compress(R[0], J)  # the same steps, a factorisation dim + 1 rows tall
+            cache["J"] = Jf.T
+            return f
 
         def jac(z, cache=cache, fun=fun):
             if "z" not in cache or not np.array_equal(cache["z"], z):
