@@ -33,6 +33,15 @@ def test_family_budget_fills_only_what_the_user_left_out():
     # a deprecated spelling counts as given
     assert "max_generations" not in _family_settings(m, "de", {"maxiter": 7})
     assert _family_settings(m, "cmaes", {}) == {}
+    # the polish stage of a two-stage search takes the family's lsq budget
+    assert _family_settings(m, "de+lsq", None, polish=True) == m.fit_settings["lsq"]
+    assert _family_settings(m, "de+lsq", {"max_iterations": 5}, polish=True) == {
+        "max_iterations": 5}
+    assert _family_settings(m, "de", None, polish=True) == {}
+    assert _family_settings(m, "de+slsqp", None, polish=True) == {}
+    be = get_model("body-engine")
+    assert _family_settings(be, "de+lsq", None) == be.fit_settings["de"]
+    assert _family_settings(be, "de+lsq", None, polish=True) == be.fit_settings["lsq"]
     assert _family_settings(get_model("kelvin-linear"), "de", {}) == {}
     assert _family_settings(get_model("two-vehicle", variant="linear"), "de", {}) == {}
 

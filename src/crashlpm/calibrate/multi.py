@@ -307,6 +307,7 @@ def calibrate_tests(
     if progress is not None:
         problem.progress = progress
     settings = _family_settings(model, optimizer, settings)
+    polish_settings = _family_settings(model, optimizer, polish_settings, polish=True)
     start = time.perf_counter()
     out = _fit.run_optimizer(problem, optimizer, seed=seed, settings=dict(settings or {}),
                         polish_settings=dict(polish_settings or {}))
@@ -385,17 +386,22 @@ def calibrate_tests(
     return Fit.from_dict(data)
 
 
-def _family_settings(model, optimizer: str, settings) -> dict[str, Any]:
+def _family_settings(model, optimizer: str, settings, *, polish: bool = False
+                     ) -> dict[str, Any]:
     """``settings`` with the model family's own defaults (``model.fit_settings``) for
     ``optimizer`` added where neither spelling of the key is given. A two-stage
     optimizer (``de+lsq``) takes the family's defaults of its global stage (``de``):
-    ``settings`` are that stage's."""
+    ``settings`` are that stage's; with ``polish`` they are its polish's (``lsq``;
+    none for a one-stage optimizer)."""
     from .optimizers import parse_optimizer
     from .settings import DEPRECATED
 
     family = getattr(model, "fit_settings", None) or {}
-    optimizer = parse_optimizer(optimizer)[0]
+    first, second = parse_optimizer(optimizer)
+    optimizer = second if polish else first
     out = dict(settings or {})
+    if optimizer is None:
+        return out
     old = {new: o for o, new in DEPRECATED.get(optimizer, {}).items()}
     for k, v in family.get(optimizer, {}).items():
         if k not in out and old.get(k) not in out:

@@ -136,6 +136,16 @@ class BodyEngineModel(Model):
                     unloading=self.unloading)
         return opts
 
+    @property
+    def fit_settings(self) -> dict[str, dict[str, Any]]:
+        """Calibration's default search, by optimizer (a user's settings win): DE with
+        100 sets for at most 100 generations (about 10100 evaluations, where the
+        one-vehicle rule of 10 sets per free parameter for 300 generations gave
+        57000) and at most 30 iterations of each least-squares polish start; see
+        docs/calibration.md for the figures on NHTSA test 10146."""
+        return {"de": {"pop_size": 100, "max_generations": 100},
+                "lsq": {"max_iterations": 30}}
+
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nf = len(self.front.specs)
