@@ -65,8 +65,10 @@ CFC_3DB_PER_CLASS = 5.0 / 3.0
 #: profiled parameters: their kinds
 PROFILE_KINDS = ("damping", "rate")
 #: tolerance of each profile refit (ftol, xtol, gtol of least squares): a member needs a
-#: cost under the threshold, not the last digits of its optimum
-REFIT_TOL = 1e-5
+#: cost under the threshold (a few per cent above the best), not the last digits of its
+#: optimum; 1e-3 ends the refits of NHTSA 10146 and the demo in about half the
+#: iterations of 1e-5, their costs within 0.1 %
+REFIT_TOL = 1e-3
 #: most members taken from the search's evaluated sets
 POPULATION_MEMBERS = 6
 #: smallest distance (largest coordinate difference in the box) between two such members

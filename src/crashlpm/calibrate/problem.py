@@ -35,6 +35,11 @@ RESIDUAL_PENALTY = 1.0e6
 def finite_residuals(R: np.ndarray, bad: np.ndarray | None = None) -> np.ndarray:
     """Residual rows with non-finite (or ``bad``) rows set to :data:`RESIDUAL_PENALTY`
     and finite values clipped to ``+-RESIDUAL_PENALTY / 10``."""
+    R = np.asarray(R, dtype=float)
+    if bad is None or not np.any(bad):
+        top = np.max(np.abs(R)) if R.size else 0.0
+        if top <= 0.1 * RESIDUAL_PENALTY:  # finite and inside the clip (NaN fails too)
+            return R
     R = np.array(R, dtype=float, copy=True)
     rows = ~np.isfinite(R).all(axis=1)
     if bad is not None:
@@ -192,6 +197,7 @@ class Problem:
         self.counters = Counters()
         self._rw = objective.residual_weights(self.norms)
         self._mask = reference.weights > 0
+        self._rows: tuple | None = None
         #: called with the counters after every population (terminal progress)
         self.progress = None
 
@@ -244,6 +250,25 @@ class Problem:
         terms = self.model.objective(np.atleast_2d(P), self.reference, **self.sim)
         return self.objective.cost(terms, self.norms, static_crush_m=self.static_crush_m)
 
+    def _residual_rows(self) -> tuple[int, slice | None, dict]:
+        """The bodies, the window's samples as one slice (None when the bodies' windows
+        differ or have gaps) and per quantity the test's values and the residual
+        factors there (computed once)."""
+        if self._rows is None:
+            ref, mask = self.reference, self._mask
+            cols = np.flatnonzero(mask[0])
+            span = None
+            if cols.size and (mask == mask[:1]).all() and cols[-1] - cols[0] + 1 == cols.size:
+                span = slice(int(cols[0]), int(cols[-1]) + 1)
+            sw = np.sqrt(ref.weights)
+            rows = {}
+            for key, scale in self._rw.items():
+                w = sw * scale[:, None]
+                q = getattr(ref, key)
+                rows[key] = (q, w) if span is None else (q[:, span], w[:, span])
+            self._rows = (ref.n_bodies, span, rows)
+        return self._rows
+
     def residuals(self, Z) -> np.ndarray:
         """Least-squares residuals ``(n, n_res)`` of box points, from full runs.
 
@@ -258,13 +283,14 @@ class Problem:
         res = self.model.simulate_batch(P, time=self.reference.t, step_check="flag",
                                         **self.sim)
         parts = []
-        ref = self.reference
-        sw = np.sqrt(ref.weights)
-        for key, scale in self._rw.items():
-            model_q = getattr(res, key)[:, : ref.n_bodies]
-            ref_q = getattr(ref, key)
-            r = (model_q - ref_q[None]) * (sw * scale[:, None])[None]
-            parts.append(r[:, self._mask])
+        nb, span, rows = self._residual_rows()
+        for key, (ref_q, w) in rows.items():
+            model_q = getattr(res, key)[:, :nb]
+            if span is not None:  # one window for every body: a slice, not a gather
+                r = (model_q[:, :, span] - ref_q[None]) * w[None]
+                parts.append(r.reshape(r.shape[0], -1))
+            else:
+                parts.append(((model_q - ref_q[None]) * w[None])[:, self._mask])
         if self.uses_static_crush:
             xp = permanent_crush_rows(res.x[:, 0], res.force[:, 0])
             w = self.objective.permanent_set_cost(np.ones(1) + self.static_crush_m,
