@@ -27,8 +27,8 @@ def test_family_budget_fills_only_what_the_user_left_out():
     assert _family_settings(m, "de", None) == fam
     # the default two-stage search takes them for its DE stage
     assert _family_settings(m, "de+lsq", None) == fam
-    assert _family_settings(m, "de+lsq", {"maxiter": 7}) == {"maxiter": 7,
-                                                            "pop_size": fam["pop_size"]}
+    assert _family_settings(m, "de+lsq", {"maxiter": 7}) == {
+        "maxiter": 7, **{k: v for k, v in fam.items() if k != "max_generations"}}
     assert _family_settings(m, "de", {"max_generations": 7}) == {**fam, "max_generations": 7}
     # a deprecated spelling counts as given
     assert "max_generations" not in _family_settings(m, "de", {"maxiter": 7})

@@ -115,13 +115,15 @@ class TwoVehicleModel(Model):
     def fit_settings(self) -> dict[str, dict[str, Any]]:
         """Calibration's default search, by optimizer (a user's settings win): for the
         piecewise fronts (24 free parameters with the line ends fixed) DE with 72
-        sets for at most 150 generations and at most 30 iterations of each
+        sets for 200 generations (no convergence stop: the population's costs
+        bunch long before it leaves a basin) and at most 30 iterations of each
         least-squares polish start, see docs/models.md and docs/calibration.md for
         the cost against the budget on NHTSA test 7292; the optimizer's own
         defaults for the linear and cubic fronts."""
         if self.variant != "piecewise":
             return {}
-        return {"de": {"pop_size": 72, "max_generations": 150}, "lsq": {"max_iterations": 30}}
+        return {"de": {"pop_size": 72, "max_generations": 200, "tol": 0.0},
+                "lsq": {"max_iterations": 30}}
 
     def line_ends(self, *, mutual_crush_m: float, closing_speed_mps: float) -> dict[str, float]:
         """Fixed ends of each car's piecewise lines at calibration: the last crush
