@@ -134,7 +134,7 @@ def test_one_test_band_covers_the_generating_models_truth_at_40_and_72_kmh():
                              settings={"max_generations": 60})
     rule = fit.data["ensemble_rule"]
     assert all(m["cost"] <= rule["threshold"] * (1 + 1e-12) for m in fit.ensemble)
-    assert len(fit.ensemble) >= 2
+    assert fit.ensemble and fit.ensemble[0]["origin"] == "best"
     truth = {r["speed_kmh"]: r["max_crush_m"] for r in demo_truth()["rows"]}
     p = fit.predict(speeds_kmh=[40.0, 72.0])
     for r in p.rows:

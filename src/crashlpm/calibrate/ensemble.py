@@ -65,8 +65,10 @@ CFC_3DB_PER_CLASS = 5.0 / 3.0
 #: profiled parameters: their kinds
 PROFILE_KINDS = ("damping", "rate")
 #: tolerance of each profile refit (ftol, xtol, gtol of least squares): a member needs a
-#: cost under the threshold, not the last digits of its optimum
-REFIT_TOL = 1e-5
+#: cost under the threshold (a few per cent above the best), not the last digits of its
+#: optimum; 1e-3 ends the refits of NHTSA 10146 and the demo in about half the
+#: iterations of 1e-5, their costs within 0.1 %
+REFIT_TOL = 1e-3
 #: most members taken from the search's evaluated sets
 POPULATION_MEMBERS = 6
 #: smallest distance (largest coordinate difference in the box) between two such members
@@ -117,6 +119,7 @@ def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 4
     """Least squares of the ``free`` box coordinates from ``z0``, the rest held."""
     from scipy.optimize import least_squares
 
+    from .polish import compress
     from .problem import finite_residuals
 
     idx = np.flatnonzero(free)
@@ -137,9 +140,9 @@ def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 4
         Z = np.repeat(base[None], U.shape[0], axis=0)
         Z[:, idx] = U
         R = finite_residuals(problem.residuals(Z))
-        cache["J"] = ((R[1:] - R[0]) / steps[:, None]).T
+        f, cache["J"] = compress(R[0], (R[1:] - R[0]) / steps[:, None])
         cache["u"] = u.copy()
-        return R[0]
+        return f
 
     def jac(u):
         if "u" not in cache or not np.array_equal(cache["u"], u):
