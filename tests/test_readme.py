@@ -32,9 +32,11 @@ def _readme_demo_line() -> str:
 
 
 @pytest.mark.slow
-def test_readme_demo_command_writes_a_report(tmp_path, monkeypatch, capsys):
+def test_readme_demo_command_writes_a_report(tmp_path, monkeypatch, capsys, quick_demo_fit):
     """The crashlpm part of the README's install-and-demo line, run as it is (in an
-    empty folder), writes the report the README promises: HTML with its plots."""
+    empty folder), writes the report the README promises: HTML with its plots. (Its
+    calibrations are shortened; the demo's fit itself is checked by
+    tests/cli/test_foundation_cli.py.)"""
     line = _readme_demo_line()
     argv = shlex.split(line.split("&&")[-1])
     assert argv[:2] == ["crashlpm", "demo"], line

@@ -111,16 +111,8 @@ def check(rc: int, err: str, command: str, expect: str, outputs: dict[Path, byte
 
 
 @pytest.fixture
-def fast_fit(monkeypatch):
-    """The demo's calibration with three DE generations (the pipeline is unchanged)."""
-    import crashlpm.calibrate.session as session
-
-    real = session.calibrate
-
-    def quick(*a, **k):
-        return real(*a, **dict(k, settings={"maxiter": 3}))
-
-    monkeypatch.setattr(session, "calibrate", quick)
+def fast_fit(quick_demo_fit):
+    """The demo's calibration made cheap (tests/conftest.py); the pipeline is unchanged."""
 
 
 # -- fit ------------------------------------------------------------------------------------
