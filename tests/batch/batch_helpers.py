@@ -1,11 +1,17 @@
-"""Manifests for the batch tests: fits of the embedded test that take well under a second."""
+"""Manifests for the batch tests: fits of the embedded test that take well under a second.
+
+The batch tests are about the runner (catalog, resume, workers, signals), not about the
+optimum: their fits run three DE generations (:data:`QUICK`)."""
 
 from __future__ import annotations
 
 import sqlite3
 from pathlib import Path
 
-FAST = 'path = "embedded:demo"\nchannel = 1\nmodel = "kelvin-linear"\noptimizer = "de"\n'
+#: the DE settings of every FAST fit (the same in a direct ``fit_test`` call)
+QUICK = {"max_generations": 3}
+FAST = ('path = "embedded:demo"\nchannel = 1\nmodel = "kelvin-linear"\noptimizer = "de"\n'
+        'settings = { max_generations = 3 }\n')
 
 
 def write_manifest(folder: Path, body: str, *, defaults: str = FAST, name="m.toml") -> Path:

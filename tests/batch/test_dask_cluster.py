@@ -20,6 +20,7 @@ pytest.importorskip("distributed", reason="crashlpm batch runs on dask.distribut
 
 from batch_helpers import fits, rows, write_manifest
 
+from crashlpm.cli.main import main
 from hold import command, held_calls, hold_env
 
 pytestmark = pytest.mark.slow
@@ -88,12 +89,10 @@ def test_batch_runs_on_an_existing_cluster(tmp_path, cluster):
     # every task ran on one of the cluster's workers, none in the coordinating process
     used = {int(r["worker"].rsplit(":", 1)[1]) for r in got + rows(cat, "predictions")}
     assert used <= worker_pids and used
-    # the same results as in-process
+    # the same results as in-process (this process: the command, not a new one)
     serial = tmp_path / "serial.sqlite"
-    again = subprocess.run([*CLI, "batch", str(path), "--workers", "0", "--catalog",
-                            str(serial), "--quiet"], capture_output=True, text=True,
-                           timeout=300)
-    assert again.returncode == 0, again.stderr
+    assert main(["batch", str(path), "--workers", "0", "--catalog", str(serial),
+                 "--quiet"]) == 0
     for a, b in zip(got, rows(serial)):
         assert a["name"] == b["name"] and a["cost"] == b["cost"]
 
@@ -143,7 +142,8 @@ KEPT = 3
 @pytest.mark.parametrize("how, workers", [(signal.SIGINT, "2"), (signal.SIGTERM, "0"),
                                           (signal.SIGKILL, "0")],
                          ids=["sigint-2-workers", "sigterm-in-process", "sigkill-in-process"])
-def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, how, workers):
+def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, capsys, how,
+                                                              workers):
     """The batch runs through ``tests/hold.py``: the calibrations of fits KEPT.. wait on
     a gate that never opens, so when the signal lands exactly KEPT fits are done and
     the batch is still working, however fast or loaded the machine."""
@@ -196,12 +196,11 @@ def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, how, wo
         assert len(lines) == 1, err
         assert f"keeps {KEPT} of {n} tasks done" in lines[0]
         assert {r["status"] for k, r in first.items() if k not in kept} == {"interrupted"}
-    # the rerun (nothing held) does the rest, and only the rest
-    done = subprocess.run([*CLI, "batch", str(path), "--workers", workers, "--json",
-                           "--quiet"], capture_output=True, text=True, timeout=300,
-                          env=QUIET_ENV)
-    assert done.returncode == 0, done.stderr
-    summary = json.loads(done.stdout)
+    # the rerun (nothing held) does the rest, and only the rest (in this process: the
+    # signals were the killed process's; the rerun is the command as any other)
+    capsys.readouterr()
+    assert main(["batch", str(path), "--workers", workers, "--json", "--quiet"]) == 0
+    summary = json.loads(capsys.readouterr().out)
     assert summary["counts"]["fit"] == {"total": n, "skipped": KEPT,
                                         "done": n - KEPT, "failed": 0}
     final = {r["name"]: r for r in rows(cat)}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from batch_helpers import fits, rows, write_manifest
+from batch_helpers import QUICK, fits, rows, write_manifest
 
 from crashlpm.batch.catalog import Catalog
 from crashlpm.batch.runner import run_batch
@@ -29,7 +29,7 @@ def test_results_equal_the_fit_and_predict_they_stand_for(tmp_path):
     got = {r["name"]: r for r in rows(cat)}
     for seed in (0, 1):
         direct = fit_test("embedded:demo", get_model("kelvin-linear"), channel=1,
-                          optimizer="de", seed=seed)
+                          optimizer="de", seed=seed, settings=QUICK)
         row = got[f"fit-{seed:03d}"]
         assert row["status"] == "done" and row["attempts"] == 1
         assert row["cost"] == direct.cost
