@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from batch_helpers import QUICK, fits, rows, write_manifest
+from batch_helpers import FAST, QUICK, fits, rows, write_manifest
 
 from crashlpm.batch.catalog import Catalog
 from crashlpm.batch.runner import run_batch
@@ -99,7 +99,8 @@ def test_bad_manifest_or_catalog_exits_2_before_any_work(tmp_path, capsys):
     path = write_manifest(tmp_path, '[[fit]]\nname = "a"\noptimiser = "de"\n')
     assert main(["batch", str(path), "--workers", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "line 9" in err[0] and "did you mean 'optimizer'" in err[0]
+    line = 1 + FAST.count("\n") + 1 + 3   # [defaults], its keys, a blank line, the entry
+    assert len(err) == 1 and f"line {line}" in err[0] and "did you mean 'optimizer'" in err[0]
     assert not (tmp_path / "crashlpm.sqlite").exists()
     junk = tmp_path / "junk.sqlite"
     junk.write_bytes(b"this is not a database" * 100)
