@@ -63,13 +63,17 @@ def cluster(tmp_path):
             pids = set(client.run(os.getpid).values())
         yield address, pids, [p.pid for p in procs[1:]]
     finally:
-        for p in procs[::-1]:
-            p.terminate()
+        # the workers are killed (a graceful close waits on the scheduler going away
+        # at the same time: seconds for nothing), then the scheduler is stopped
+        for p in procs[1:]:
+            p.kill()
+        procs[0].terminate()
         for p in procs:
             try:
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 p.kill()
+                p.wait()
 
 
 def test_batch_runs_on_an_existing_cluster(tmp_path, cluster):

@@ -156,8 +156,11 @@ def tls_cluster(tmp_path_factory):
             client.wait_for_workers(1, timeout=60)
         yield {"address": address, "certs": certs, "security": security, "worker_cwd": away}
     finally:
-        for p in reversed(procs):
-            p.terminate()
+        # the worker is killed (a graceful close waits on the scheduler going away at
+        # the same time: seconds for nothing), then the scheduler is stopped
+        for p in procs[1:]:
+            p.kill()
+        procs[0].terminate()
         for p in reversed(procs):
             try:
                 p.wait(timeout=20)
