@@ -1,4 +1,4 @@
-"""Shared fixtures: where the real NHTSA data live (if they do)."""
+"""Shared fixtures: where the real NHTSA data live (if they do); a quick demo calibration."""
 
 from __future__ import annotations
 
@@ -27,3 +27,17 @@ def v10146() -> Path:
 @pytest.fixture
 def v07292() -> Path:
     return need_data("v07292")
+
+
+@pytest.fixture
+def quick_demo_fit(monkeypatch):
+    """The demo's calibrations made cheap, the pipeline unchanged: three DE generations
+    and no extra ensemble seed (the profile members stay, so the bands are there)."""
+    import crashlpm.calibrate.session as session
+
+    real = session.calibrate
+
+    def quick(*a, **k):
+        return real(*a, **dict(k, settings={"max_generations": 3}, ensemble={"seeds": 0}))
+
+    monkeypatch.setattr(session, "calibrate", quick)
