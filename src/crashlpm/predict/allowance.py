@@ -60,7 +60,7 @@ __all__ = ["FORM_COEFFICIENT", "FORM_COEFFICIENTS", "TEST_ACCURACY", "Calibratio
 
 #: growth of each model's form allowance per unit of relative distance from the nearest
 #: test (chosen on the validation family's "choose" subset; docs/validation.md)
-FORM_COEFFICIENTS = {"front-structure": 0.25, "kelvin-piecewise": 1.05,
+FORM_COEFFICIENTS = {"front-structure": 0.3, "kelvin-piecewise": 1.05,
                      "kelvin-piecewise:unloading=plastic": 0.75}
 #: the coefficient of a model not validated on the family: the largest of them
 FORM_COEFFICIENT = max(FORM_COEFFICIENTS.values())
