@@ -6,7 +6,11 @@ says nothing about them. Synthetic tests of a known front structure
 (4 segments to 0.75 m, rate-free) at 40 km/h (crush about 0.47 m) and at
 64 km/h (beyond 0.75 m): the 40 km/h test alone cannot tell the last node
 ``f4`` (at 0.75 m) from any other value, the fit of both tests recovers
-every node and the unloading stiffness.
+every node and the unloading stiffness. With the 64 km/h record cut at its
+maximum crush, that test is blind to the unloading stiffness in turn: neither
+test alone identifies the structure, the pair does (measured: the 40 km/h fit
+alone ends with f4 at 0.25 of its value, the cut 64 km/h fit with ku at 1.09,
+both at costs below 1e-12; the pair recovers both).
 """
 
 from __future__ import annotations
@@ -54,3 +58,39 @@ def test_a_second_speed_identifies_the_force_node_the_first_never_reaches():
     off = calibrate_tests([low, high], model, seed=0, ensemble=False,
                           fixed=dict(FIXED, f4=0.75 * TRUE["f4"]))
     assert off.cost > 10.0 * two.cost
+
+
+@pytest.mark.slow
+def test_two_tests_each_blind_to_a_different_parameter_identify_both():
+    """Neither test alone identifies the structure; the pair does.
+
+    The 40 km/h test (whole record, rebound included) never reaches ``f4``;
+    the 64 km/h test reaches it but its record ends at the maximum crush, so
+    the unloading stiffness ``ku`` never acts in it (while the crush grows the
+    structure only loads). Each test draws the same pulse whatever the value
+    of the parameter it is blind to; the fit of both recovers every node and
+    ``ku``.
+    """
+    model = get_model("front-structure", segments=4, rate=None)
+    low, high = _test(model, 40.0), _test(model, 64.0)
+    k = high.pulses[0]
+    tm = int(np.argmax(k.x)) + 1
+    high = TestPulses(pulses=(Kinematics(t=k.t[:tm], a=k.a[:tm], v=k.v[:tm], x=k.x[:tm]),),
+                      mass_kg=M, speed_mps=high.speed_mps)
+    assert float(k.x[:tm].max()) > TRUE["x4"] and float(low.pulses[0].x.max()) < TRUE["x4"]
+
+    def pulse(params, v_kmh, n):
+        return _run(model, params, v_kmh).a[:n]
+
+    # each test is blind to one parameter: scaling it leaves that test's pulse unchanged
+    blind = {"f4": (40.0, T.size), "ku": (64.0, tm)}
+    for name, (v, n) in blind.items():
+        a = [pulse(dict(TRUE, **{name: TRUE[name] * s}), v, n) for s in (0.25, 1.0, 4.0)]
+        assert np.array_equal(a[0], a[1]) and np.array_equal(a[1], a[2]), name
+    # ... and not to the other one
+    for name, (v, n) in (("f4", (64.0, tm)), ("ku", (40.0, T.size))):
+        a = pulse(dict(TRUE, **{name: TRUE[name] * 1.25}), v, n)
+        assert not np.allclose(a, pulse(TRUE, v, n), rtol=0.0, atol=1e-3), name
+    two = calibrate_tests([low, high], model, seed=0, fixed=FIXED, ensemble=False)
+    for name in ("f0", "f1", "f2", "f3", "f4", "ku"):
+        assert two.parameters[name] == pytest.approx(TRUE[name], rel=0.03), name
