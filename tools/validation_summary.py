@@ -157,6 +157,32 @@ def detail(results: list[dict]) -> str:
     return "\n".join(out)
 
 
+def detail_tm_asi(results: list[dict]) -> str:
+    """tm error (ms) and ASI error per speed, each with ``!`` where the truth lies outside
+    the band of that metric."""
+    def cell(res, v, key, scale, fmt):
+        c = next((r.get(key) for r in res["rows"] if r["speed_kmh"] == v), None)
+        if not c or c.get("error") is None or not math.isfinite(c["error"]):
+            return "–"
+        mark = "" if c.get("inside") in (None, True) else " !"
+        return f"{scale * c['error']:{fmt}}{mark}" + ("*" if v in CONFIGS[res["config"]] else "")
+
+    head = ("| reference | set | model | config | "
+            + " | ".join(f"tm {v:g}" for v in SPEEDS_KMH) + " | "
+            + " | ".join(f"ASI {v:g}" for v in SPEEDS_KMH) + " |")
+    out = [head, "|---|---|---|---|" + "---:|" * (2 * len(SPEEDS_KMH))]
+    order = list(references.names())
+    for res in sorted(results, key=lambda r: (order.index(r["ref"]), r["config"], r["model"])):
+        if res.get("status", "ok") != "ok":
+            continue
+        subset = "choose" if res["ref"] in references.CHOOSE else "hold-out"
+        cells = [cell(res, v, "time_of_max_crush_s", 1e3, "+.1f") for v in SPEEDS_KMH]
+        cells += [cell(res, v, "asi", 1.0, "+.2f") for v in SPEEDS_KMH]
+        out.append(f"| {res['ref']} | {subset} | {res['model']} | {res['config']} | "
+                   + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("jsonl", help="results of validate_prediction.py --jsonl")
@@ -169,6 +195,8 @@ def main(argv=None) -> int:
     print(summary(results))
     print()
     print(detail(results))
+    print()
+    print(detail_tm_asi(results))
     return 0
 
 
