@@ -162,7 +162,9 @@ def run_metrics(result) -> list[dict]:
     """Metric keys of each body of a model run (a
     :class:`~crashlpm.models.results.SimulationResult`): the two-vehicle
     model's :func:`pair_metrics`, otherwise each body's pulse metrics (``{}``
-    for a body that starts at rest)."""
+    for a body that starts at rest), the first body's with the peak barrier
+    force and its time, and for one mass on its barrier element the permanent
+    crush (the crush when the element's force first returns to zero)."""
     from ..metrics import pulse_metrics
 
     bodies = result.bodies
@@ -175,6 +177,11 @@ def run_metrics(result) -> list[dict]:
            if body.speed_mps > 0 else {} for body in bodies]
     if len(bodies) > 1 and out[0]:   # multi-body models against a barrier
         out[0].update(barrier_metrics(barrier_force(result)))
+    elif out[0] and bodies[0].force is not None:   # one mass on its barrier element
+        from ..metrics import permanent_crush
+
+        out[0].update(barrier_metrics(barrier_force(result)))
+        out[0]["permanent_crush_m"] = permanent_crush(result.t, bodies[0].x, bodies[0].force)
     if result.model == "body-engine":
         from ..models.bodyengine import BodyEngineModel
 

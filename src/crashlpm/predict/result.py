@@ -15,7 +15,7 @@ METRIC_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "de
 
 #: further metric keys of some models, passed through to the rows
 _MODEL_KEYS = ("peak_barrier_force_n", "time_of_peak_barrier_force_s", "engine_strike_time_s",
-               "crush_share_m")
+               "crush_share_m", "permanent_crush_m")
 
 @dataclass(frozen=True)
 class PredictionRow:
