@@ -80,6 +80,13 @@ def _headless(browser, page, tmp_path, *what, height=2400):
         capture_output=True, text=True, timeout=120)
 
 
+def _distinct_colours(img) -> int:
+    """How many distinct 8-bit RGB colours the image holds (each packed into one integer)."""
+    px = (img[..., :3] * 255).astype(np.uint8).astype(np.uint32)
+    packed = (px[..., 0] << 16) | (px[..., 1] << 8) | px[..., 2]
+    return int(np.count_nonzero(np.bincount(packed.ravel(), minlength=1 << 24)))
+
+
 def _pixels_near(img, colour: str, tol: int = 24) -> int:
     rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
     px = (img[..., :3] * 255).astype(int)
@@ -98,7 +105,8 @@ def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
     out = tmp_path / "report.html"
     assert main(["report", str(demo_fit), "--out", str(out)]) == 0
     shot = tmp_path / "shot.png"
-    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}")
+    # one launch: the screenshot and the page as the browser built it
+    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}", "--dump-dom")
     assert shot.exists(), proc.stderr[-2000:]
     console = [ln for ln in proc.stderr.splitlines() if "CONSOLE" in ln]
     assert not console, console
@@ -109,13 +117,13 @@ def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
     # not blank: many distinct colours and a good share of non-white pixels (the plots)
     non_white = (img < 0.95).any(axis=2).mean()
     assert non_white > 0.05
-    assert np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0).shape[0] > 100
+    assert _distinct_colours(img) > 100
     # test and model drawn in their own colours, both on the screen
     assert _pixels_near(img, PALETTE["model"]) > 200
     assert _pixels_near(img, PALETTE["prediction"]) > 200
     # the page as the browser built it: the units line, a legend in every figure with
     # several lines, test and model apart, the calibration speed named
-    dom = _headless(browser, out, tmp_path, "--dump-dom").stdout
+    dom = proc.stdout
     units = re.search(r'<p class="units" id="units">(.*?)</p>', dom, flags=re.S)
     assert units and units.group(1).startswith("Units: SI") and dom.count("Units: SI") == 1
     assert dom.index('id="units"') < dom.index("<h2>")
@@ -139,14 +147,14 @@ def test_comparison_report_renders_both_fits_and_the_unphysical_rows(demo_fit, f
     assert main(["report", str(demo_fit), str(fem_fit), "-o", str(out),
                  "--extrapolation", "linear"]) == 0
     shot = tmp_path / "compare.png"
-    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}", height=3000)
+    proc = _headless(browser, out, tmp_path, f"--screenshot={shot}", "--dump-dom", height=3000)
     assert shot.exists(), proc.stderr[-2000:]
     from matplotlib.image import imread
 
     img = imread(shot)
     for colour in FIT_COLOURS[:2]:      # each fit in its own colour, on the screen
         assert _pixels_near(img, colour) > 200, colour
-    dom = _headless(browser, out, tmp_path, "--dump-dom").stdout
+    dom = proc.stdout
     assert dom.count("Units: SI") == 1
     fits = re.search(r'<table id="fits">(.*?)</table>', dom, flags=re.S).group(1)
     assert fits.count("<tr>") == 3      # heading and two fits
