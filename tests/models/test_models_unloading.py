@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -141,9 +141,26 @@ def test_kernel_force_is_the_hysteresis_rule_along_its_own_path():
 force = st.floats(0.0, 2.0e6, allow_nan=False)
 
 
-@settings(max_examples=60, deadline=None)
+#: the curves most likely to go below zero, tried first under both rules beyond the ends:
+#: the last segment falling to zero (extrapolated, it goes on falling), the first rising
+#: from zero (extrapolated below x = 0), the steepest zigzag on the shortest table, zero
+#: and the largest force everywhere on the longest
+_EDGES = [([2.0e6] * 6 + [0.0], 1.5), ([0.0] + [2.0e6] * 6, 0.05),
+          ([0.0, 2.0e6] * 3 + [0.0], 0.05), ([2.0e6, 0.0] * 3 + [2.0e6], 1.5),
+          ([0.0] * 7, 0.05), ([2.0e6] * 7, 1.5)]
+
+
+def _edge_examples(test):
+    for forces, x_end in _EDGES:
+        for rule in ("linear", "hold"):
+            test = example(forces, x_end, rule)(test)
+    return test
+
+
+@settings(max_examples=20, deadline=None)
 @given(st.lists(force, min_size=7, max_size=7), st.floats(0.05, 1.5),
        st.sampled_from(["linear", "hold"]))
+@_edge_examples
 def test_force_crush_curve_is_never_negative(forces, x_end, extrapolation):
     model = get_model("front-structure", segments=6, rate=None)
     p = _table(model, forces, x_end, 1.0e6)
