@@ -80,7 +80,7 @@ def test_the_report_draws_the_lines_the_model_runs(demo_fit):
         in rep.html
 
 
-def test_a_report_needs_only_the_fit_file(tmp_path, capsys):
+def test_a_report_needs_only_the_fit_file(tmp_path, capsys, monkeypatch):
     src = resources.files("crashlpm") / "data" / "demo_test.csv"
     csv = tmp_path / "demo.csv"
     with resources.as_file(src) as p:
@@ -89,18 +89,22 @@ def test_a_report_needs_only_the_fit_file(tmp_path, capsys):
                              mass_kg=1500.0, speed_kmh=56.0, settings={"max_generations": 8})
     path = fit.save(tmp_path / "fit.json")
     csv.unlink()                                  # the test is gone
+    built = []                                    # the report the command drew
+
+    def keep(*a, **k):
+        built.append(build_fit_report(*a, **k))
+        return built[-1]
+
+    monkeypatch.setattr("crashlpm.report.fit_report.build_fit_report", keep)
     code, out, err = run_cli(capsys, ["report", str(path), "--out", str(tmp_path / "r.html")])
     assert code == 0, err
     assert "note:" not in out                     # nothing left out
-    rep = build_fit_report(path)
-    try:
-        acc = rep.figures["kinematics"].axes[0]
-        labels = [ln.get_label() for ln in acc.lines]
-        assert labels == ["test vehicle_x_g", "model vehicle"]
-        t, a = (np.asarray(v) for v in acc.lines[0].get_data())
-        assert t.size == len(fit.test_pulse["t_s"]) and a.size == t.size
-    finally:
-        rep.close()
+    (rep,) = built
+    acc = rep.figures["kinematics"].axes[0]       # closed by the command, its lines kept
+    labels = [ln.get_label() for ln in acc.lines]
+    assert labels == ["test vehicle_x_g", "model vehicle"]
+    t, a = (np.asarray(v) for v in acc.lines[0].get_data())
+    assert t.size == len(fit.test_pulse["t_s"]) and a.size == t.size
 
 
 def test_the_kept_pulse_loses_nothing_visible(demo_fit):
