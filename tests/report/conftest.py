@@ -1,13 +1,15 @@
-"""Fit files the report tests draw: a real short fit of the embedded demo, and
+"""Fit files the report tests draw: the golden fit of the embedded demo, and
 hand-written ones whose predictions hold rows that are not predictions."""
 
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import pytest
 
-from crashlpm.cli.main import main
+GOLDEN_FIT = Path(__file__).resolve().parents[1] / "golden" / "demo_fit.json"
 
 #: Munyazikwiye et al. 2018, Table 1, "LPM calibrated to FEM": under the linear rule its
 #: damping line falls below zero above 60.5 km/h, so 64 and 72 km/h are clamped
@@ -18,10 +20,10 @@ FEM_TABLE1 = {"k1": 25718.0, "k2": 31444.0, "k3": 45476.0, "k4": 467830.0, "x1":
 
 @pytest.fixture(scope="session")
 def demo_fit(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("fit")
-    path = folder / "fit.json"
-    assert main(["fit", "embedded:demo", "--channel", "1", "--model", "kelvin-piecewise",
-                 "--out", str(path), "--quiet"]) == 0
+    """The golden fit file (tests/golden/demo_fit.json: ``kelvin-piecewise`` fitted to the
+    embedded demo's channel 1, kept equal to a fresh fit by tests/golden), copied."""
+    path = tmp_path_factory.mktemp("fit") / "fit.json"
+    shutil.copyfile(GOLDEN_FIT, path)
     return path
 
 

@@ -3,6 +3,8 @@ and a real headless browser rendering it."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import re
 import shutil
@@ -15,10 +17,20 @@ from crashlpm.cli.main import main
 from crashlpm.report.style import EXCLUDED_LABEL, FIT_COLOURS, PALETTE
 
 
-def test_report_has_every_section(demo_fit, tmp_path, capsys):
-    out = tmp_path / "r" / "report.html"
-    code = main(["report", str(demo_fit), "--out", str(out), "--figures", str(tmp_path / "figs")])
-    _text, err = capsys.readouterr()
+@pytest.fixture(scope="module")
+def demo_report(demo_fit, tmp_path_factory):
+    """``crashlpm report FIT --out r/report.html --figures figs``, run once for the tests
+    that read its page and figures: (exit code, stderr, the page, the figures' folder)."""
+    folder = tmp_path_factory.mktemp("report")
+    out, figs = folder / "r" / "report.html", folder / "figs"
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        code = main(["report", str(demo_fit), "--out", str(out), "--figures", str(figs)])
+    return code, err.getvalue(), out, figs
+
+
+def test_report_has_every_section(demo_fit, demo_report):
+    code, err, out, figs = demo_report
     assert code == 0, err
     html = out.read_text()
     for part in ("Test and model", "Metrics", "Force and crush", "Stiffness and damping",
@@ -29,7 +41,7 @@ def test_report_has_every_section(demo_fit, tmp_path, capsys):
     assert "<script" not in html  # nothing to run
     # nothing to fetch: no external stylesheet, image or script
     assert 'src="http' not in html and "<link" not in html and "url(http" not in html
-    pngs = sorted(p.name for p in (tmp_path / "figs").glob("*.png"))
+    pngs = sorted(p.name for p in figs.glob("*.png"))
     assert pngs == ["barrier.png", "characteristics.png", "force_crush.png", "history.png",
                     "kinematics.png", "pulses.png", "sweep.png"]
     fit = json.loads(demo_fit.read_text())
@@ -100,10 +112,10 @@ def _stroke(dom: str, gid: str) -> str:
 
 
 @pytest.mark.slow
-def test_report_renders_in_headless_chromium(demo_fit, tmp_path):
+def test_report_renders_in_headless_chromium(demo_report, tmp_path):
     browser = _chromium()
-    out = tmp_path / "report.html"
-    assert main(["report", str(demo_fit), "--out", str(out)]) == 0
+    code, err, out, _figs = demo_report
+    assert code == 0, err
     shot = tmp_path / "shot.png"
     # one launch: the screenshot and the page as the browser built it
     proc = _headless(browser, out, tmp_path, f"--screenshot={shot}", "--dump-dom")
