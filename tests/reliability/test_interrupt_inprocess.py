@@ -111,8 +111,11 @@ def check(rc: int, err: str, command: str, expect: str, outputs: dict[Path, byte
 
 
 @pytest.fixture
-def fast_fit(quick_demo_fit):
-    """The demo's calibration made cheap (tests/conftest.py); the pipeline is unchanged."""
+def fast_fit(quick_demo_fit, monkeypatch):
+    """The demo's calibration made cheap (tests/conftest.py), and its report's figures
+    drawn but not turned into SVG (a placeholder in the page): these tests are about
+    which files are written, and the rest of the pipeline is unchanged."""
+    monkeypatch.setattr("crashlpm.report.fit_report._svg", lambda fig: "<svg></svg>")
 
 
 # -- fit ------------------------------------------------------------------------------------
