@@ -5,13 +5,15 @@ one-line error contract, output folders, and hostile fit/parameter JSON.
 from __future__ import annotations
 
 import copy
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from hypothesis import strategies as st
 
-from crashlpm.cli.main import main
+import crashlpm.cli.main as cli_main
+from crashlpm.cli.main import build_parser, main
 
 #: valid fit files written by hand (spec: model, parameters, mass_kg, speed_kmh)
 FITS = {
@@ -31,10 +33,34 @@ NUMBERS = ("mass_kg", "speed_kmh", "mass2_kg", "speed2_kmh", "dt_s")
 PREVIOUS = b"previous output, must survive\n"
 
 
+@functools.cache
+def _parser():
+    """crashlpm's parser, built once for the thousands of examples (building it takes
+    longer than most of them); each parse gets its own copy of the mutable defaults,
+    so that no command sees what an earlier one did to them."""
+    parser = build_parser()
+    parse = parser.parse_args
+
+    def parse_args(args=None, namespace=None):
+        ns = parse(args, namespace)
+        for key, value in vars(ns).items():
+            if isinstance(value, (dict, list, set)):
+                setattr(ns, key, copy.deepcopy(value))
+        return ns
+
+    parser.parse_args = parse_args
+    return parser
+
+
 def run(capsys, argv: list[str]) -> tuple[int, str, str]:
-    """``crashlpm ARGV`` in-process: exit code, stdout, stderr."""
+    """``crashlpm ARGV`` in-process (its parser built once): exit code, stdout, stderr."""
     capsys.readouterr()
-    code = main([str(a) for a in argv])
+    build = cli_main.build_parser
+    cli_main.build_parser = _parser
+    try:
+        code = main([str(a) for a in argv])
+    finally:
+        cli_main.build_parser = build
     out, err = capsys.readouterr()
     return code, out, err
 
