@@ -1,13 +1,13 @@
-"""CPU time of crashlpm's default fits against their targets (prints JSON).
+"""CPU time of crashlpm's default fits against their time budgets (prints JSON).
 
-    python benchmarks/bench_fit_targets.py [--seeds 3] [--case NAME ...]
+    python benchmarks/bench_fit_time.py [--seeds 3] [--case NAME ...]
                                            [--profile NAME] [--out FILE]
 
 Cases (the default search, ``de+lsq``, with the ensemble, as ``crashlpm fit``
-runs it); the target is the median CPU time over the seeds:
+runs it); the budget is for the median CPU time over the seeds:
 
 ========================= ================================================ ========
-case                      what                                             target
+case                      what                                             budget
 ========================= ================================================ ========
 ``demo``                  ``embedded:demo`` channel 1, front-structure     2 s
 ``v10146``                NHTSA 10146 channel 93, front-structure          2 s
@@ -53,22 +53,22 @@ DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "nhtsa"
 
 
 def cases() -> dict[str, dict]:
-    """The cases present on this machine, with their target CPU seconds."""
+    """The cases present on this machine, with their CPU budgets (s)."""
     out = {"demo": {"test": "embedded:demo", "model": "front-structure",
-                    "kw": {"channel": 1}, "target_s": 2.0}}
+                    "kw": {"channel": 1}, "budget_s": 2.0}}
     v10146, v07292 = DATA / "v10146", DATA / "v07292"
     if v10146.is_dir():
         out["v10146"] = {"test": str(v10146.resolve()), "model": "front-structure",
-                         "kw": {"channel": 93}, "target_s": 2.0}
+                         "kw": {"channel": 93}, "budget_s": 2.0}
     out["demo+demo64"] = {"test": ["embedded:demo", "embedded:demo64"],
-                          "model": "front-structure", "kw": {"channel": 1}, "target_s": 3.0}
+                          "model": "front-structure", "kw": {"channel": 1}, "budget_s": 3.0}
     if v07292.is_dir():
         out["v07292 two-vehicle"] = {"test": str(v07292.resolve()), "model": "two-vehicle",
                                      "kw": {"channel": 145, "channel2": 271},
-                                     "target_s": 5.0}
+                                     "budget_s": 5.0}
     if v10146.is_dir():
         out["v10146 body-engine"] = {"test": str(v10146.resolve()), "model": "body-engine",
-                                     "kw": {"channel": 93, "channel2": 95}, "target_s": 5.0}
+                                     "kw": {"channel": 93, "channel2": 95}, "budget_s": 5.0}
     return out
 
 
@@ -150,10 +150,10 @@ def main(argv=None) -> int:
         cpus = [r["cpu_s"] for r in rows]
         med = statistics.median(cpus)
         report["cases"][name] = {"cpu_s_median": med, "cpu_s": cpus,
-                                 "target_s": case["target_s"], "met": med <= case["target_s"],
+                                 "budget_s": case["budget_s"], "met": med <= case["budget_s"],
                                  "warm_cpu_s": round(warm_s, 3), "rows": rows}
         print(f"{name}: cpu median {med:.2f} s ({', '.join(f'{c:.2f}' for c in cpus)}), "
-              f"target {case['target_s']:g} s; costs "
+              f"budget {case['budget_s']:g} s; costs "
               + ", ".join(f"{r['cost']:.5g}" for r in rows), file=sys.stderr, flush=True)
     if args.profile:
         report["profile"] = {"case": args.profile, "text": profile(cases()[args.profile])}
