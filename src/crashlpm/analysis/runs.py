@@ -173,15 +173,13 @@ def run_metrics(result) -> list[dict]:
         pm = pair_metrics(result.t, b.a, tg.a, v1=b.speed_mps, v2=tg.speed_mps,
                           shares=(b.extra.get("crush_m"), tg.extra.get("crush_m")))
         return [pm.bullet, pm.target]
-    out = [pulse_metrics(result.t, body.a, v0=body.speed_mps).to_dict()
+    # one mass on its barrier element: its force is the barrier's (permanent crush, peak)
+    one = ({"x": bodies[0].x, "force_n": bodies[0].force}
+           if len(bodies) == 1 and bodies[0].force is not None else {})
+    out = [pulse_metrics(result.t, body.a, v0=body.speed_mps, **one).to_dict()
            if body.speed_mps > 0 else {} for body in bodies]
     if len(bodies) > 1 and out[0]:   # multi-body models against a barrier
         out[0].update(barrier_metrics(barrier_force(result)))
-    elif out[0] and bodies[0].force is not None:   # one mass on its barrier element
-        from ..metrics import permanent_crush
-
-        out[0].update(barrier_metrics(barrier_force(result)))
-        out[0]["permanent_crush_m"] = permanent_crush(result.t, bodies[0].x, bodies[0].force)
     if result.model == "body-engine":
         from ..models.bodyengine import BodyEngineModel
 
