@@ -283,10 +283,8 @@ class FrontStructureModel(Model):
                         store=store, nterm=nterm, fusable=False)
 
     def _permanent_set(self, prep, track):
-        body = prep.args["body"]
+        body = prep.args["body"]   # row 5 is the shape q, 1 for the line: xm - q Fm / ku
         with np.errstate(divide="ignore", invalid="ignore"):
-            if self.unloading_curve == "line":
-                return np.maximum(track[0] - track[2] / body[2], 0.0)
             return np.maximum(track[0] - body[5] * track[2] / body[2], 0.0)
 
     def _responses(self, prep, out, t):
@@ -388,6 +386,4 @@ class FrontStructureModel(Model):
         p = self.vector(params)
         fm = float(self.spring_force(params, max_crush_m))
         q = float(self._shape(p[None, :])[0])
-        if self.unloading_curve == "line":
-            return float(max_crush_m) - fm / float(p[int(self.segments) + 2])
         return float(max_crush_m) - q * fm / float(p[int(self.segments) + 2])
