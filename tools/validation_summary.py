@@ -132,14 +132,19 @@ def summary(results: list[dict]) -> str:
     return "\n".join(out)
 
 
+def _ordered(results: list[dict]):
+    """``(result, subset)`` in the references' order, then by configuration and model."""
+    order = list(references.names())
+    for res in sorted(results, key=lambda r: (order.index(r["ref"]), r["config"], r["model"])):
+        yield res, "choose" if res["ref"] in references.CHOOSE else "hold-out"
+
+
 def detail(results: list[dict]) -> str:
     """Cm error (cm) / band width (cm) per speed; ``!`` where the truth is outside the band."""
     head = "| reference | set | model | config | " + " | ".join(
         f"{v:g}" for v in SPEEDS_KMH) + " | rebound 56 err (m/s) |"
     out = [head, "|---|---|---|---|" + "---:|" * (len(SPEEDS_KMH) + 1)]
-    order = list(references.names())
-    for res in sorted(results, key=lambda r: (order.index(r["ref"]), r["config"], r["model"])):
-        subset = "choose" if res["ref"] in references.CHOOSE else "hold-out"
+    for res, subset in _ordered(results):
         cells = []
         for v in SPEEDS_KMH:
             c = next((r["max_crush_m"] for r in res["rows"] if r["speed_kmh"] == v), None)
@@ -171,11 +176,9 @@ def detail_tm_asi(results: list[dict]) -> str:
             + " | ".join(f"tm {v:g}" for v in SPEEDS_KMH) + " | "
             + " | ".join(f"ASI {v:g}" for v in SPEEDS_KMH) + " |")
     out = [head, "|---|---|---|---|" + "---:|" * (2 * len(SPEEDS_KMH))]
-    order = list(references.names())
-    for res in sorted(results, key=lambda r: (order.index(r["ref"]), r["config"], r["model"])):
+    for res, subset in _ordered(results):
         if res.get("status", "ok") != "ok":
             continue
-        subset = "choose" if res["ref"] in references.CHOOSE else "hold-out"
         cells = [cell(res, v, "time_of_max_crush_s", 1e3, "+.1f") for v in SPEEDS_KMH]
         cells += [cell(res, v, "asi", 1.0, "+.2f") for v in SPEEDS_KMH]
         out.append(f"| {res['ref']} | {subset} | {res['model']} | {res['config']} | "
