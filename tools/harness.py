@@ -123,12 +123,24 @@ def _front():
     return front, set(params)
 
 
-def _api_fit_one(test: TestFile, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
+def _model(spec: ModelSpec):
+    """The model ``crashlpm fit --model NAME --option ...`` fits: the spec's options
+    over the model's fit defaults (``crashlpm.models.FIT_DEFAULTS``) where they
+    shape none of them."""
     from crashlpm.models import get_model
 
+    try:
+        from crashlpm.models import fit_default_options
+    except ImportError:  # a crashlpm without fit defaults
+        return get_model(spec.name, **spec.options)
+    return get_model(spec.name, **{**fit_default_options(spec.name, spec.options),
+                                   **spec.options})
+
+
+def _api_fit_one(test: TestFile, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
     front, accepted = _front()
     opts = {k: v for k, v in test.options.items() if accepted is None or k in accepted}
-    model = get_model(spec.name, **spec.options)
+    model = _model(spec)
     kw = {**opts, **_fit_kwargs(spec, model)}
     res = front(test.path, model, seed=seed, settings=settings, **kw)
     return res.to_dict()
@@ -148,12 +160,10 @@ def _api_fit_many(tests, spec: ModelSpec, seed: int, settings: dict | None) -> d
     front, accepted = _front()
     if accepted is not None and "test_weights" not in accepted:
         raise NotAvailable("no crashlpm.calibrate(paths, model, ...)")
-    from crashlpm.models import get_model
-
     per = {k: [t.options[k] for t in tests] for k in ("mass_kg", "speed_kmh", "static_crush_m")
            if all(k in t.options for t in tests)}
     per = {k: v for k, v in per.items() if accepted is None or k in accepted}
-    model = get_model(spec.name, **spec.options)
+    model = _model(spec)
     fit = front([t.path for t in tests], model,
                 channel=tests[0].options["channel"], unit=tests[0].options["unit"],
                 seed=seed, settings=settings, **{**per, **_fit_kwargs(spec, model)})
@@ -198,9 +208,7 @@ def _cli_fit(tests, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
         args += ["--option", f"{k}={_fmt(v)}"]
     fit = dict(spec.fit)
     if "damping_max" in fit:
-        from crashlpm.models import get_model
-
-        bounds = _fit_kwargs(spec, get_model(spec.name, **spec.options))["bounds"]
+        bounds = _fit_kwargs(spec, _model(spec))["bounds"]
         del fit["damping_max"]
         args += ["--bounds", ",".join(f"{k}={lo:g}:{hi:g}" for k, (lo, hi) in bounds.items())]
     for k, v in fit.items():
