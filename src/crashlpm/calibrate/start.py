@@ -134,13 +134,12 @@ def pulse_population(problem, size: int, seed: int) -> np.ndarray | None:
         est = np.zeros(n + 1)
         cnt = np.zeros(n + 1)
         for force, speed, reached, _ku in curves:
-            if rate == "cowper-symonds":
+            fs = force
+            if rate in ("viscous", "cowper-symonds+viscous"):
+                fs = fs - P[j, names.index("c")] * speed
+            if rate in ("cowper-symonds", "cowper-symonds+viscous"):
                 c, q = P[j, names.index("rate_c")], P[j, names.index("rate_p")]
-                fs = force / (1.0 + (speed / c) ** (1.0 / q))
-            elif rate == "viscous":
-                fs = force - P[j, names.index("c")] * speed
-            else:
-                fs = force
+                fs = fs / (1.0 + (speed / c) ** (1.0 / q))
             ok = reached & np.isfinite(fs)
             est[ok] += fs[ok]
             cnt[ok] += 1

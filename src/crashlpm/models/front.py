@@ -16,7 +16,10 @@ rate law (``rate=``)
     ``"cowper-symonds"`` (default): while the structure crushes, the force
     is ``Fs(x) (1 + (v / C)^(1/p))``, the Cowper-Symonds form of strain-rate
     hardening with ``rate_c`` = C (m/s) and ``rate_p`` = p (>= 1);
-    ``"viscous"``: ``Fs(x) + c v`` with ``c`` (N s/m); ``None``: rate-free.
+    ``"viscous"``: ``Fs(x) + c v`` with ``c`` (N s/m);
+    ``"cowper-symonds+viscous"``: both, ``Fs(x) (1 + (v / C)^(1/p)) + c v``
+    (a rate factor on the crush force and a viscous force from the first
+    contact; the viscous term acts in unloading too); ``None``: rate-free.
 unloading (``unloading_curve=``)
     elasto-plastic, as every crushed front is: below the largest crush
     ``xm`` reached (force ``Fm = Fs(xm)``) the structure unloads, from its
@@ -75,7 +78,7 @@ __all__ = ["FrontStructureModel", "RATE_LAWS", "UNLOADING_CURVES", "front_specs"
            "unloading_energy_factor"]
 
 #: rate laws of the front structure
-RATE_LAWS = (None, "cowper-symonds", "viscous")
+RATE_LAWS = (None, "cowper-symonds", "viscous", "cowper-symonds+viscous")
 #: unloading curves of the front structure and their kernel codes (``plastic``)
 UNLOADING_CURVES = {"line": 2, "power": 3, "bilinear": 4}
 #: force at which the ``bilinear`` unloading turns from the steep line to its tail,
@@ -120,7 +123,7 @@ def front_specs(segments: int, rate: str | None,
     specs.append(ParameterSpec("ku", "N/m", 1.0e4, 1.0e8, 2.0e6,
                                "unloading (and reloading) stiffness of the crushed structure",
                                "stiffness", positive=True))
-    if rate == "cowper-symonds":
+    if rate in ("cowper-symonds", "cowper-symonds+viscous"):
         specs += [
             ParameterSpec("rate_c", "m/s", 0.1, 1.0e4, 50.0,
                           "Cowper-Symonds rate constant C: factor 1 + (v/C)^(1/p)", "rate",
@@ -128,7 +131,7 @@ def front_specs(segments: int, rate: str | None,
             ParameterSpec("rate_p", "1", 1.0, 10.0, 4.0,
                           "Cowper-Symonds exponent p (>= 1)", "ratio", positive=True),
         ]
-    elif rate == "viscous":
+    if rate in ("viscous", "cowper-symonds+viscous"):
         specs.append(ParameterSpec("c", "N*s/m", 0.0, 1.0e6, 5.0e3,
                                    "viscous damping of the crushing structure", "damping"))
     if unloading_curve != "line":
@@ -149,7 +152,7 @@ class FrontStructureModel(Model):
         Segments of the force-crush table (``segments + 1`` force nodes;
         default 12: on NHTSA test 10146 eight segments of 9.4 cm rated 0.88
         by ISO/TS 18571, twelve 0.91, see docs/calibration.md).
-    rate : {"cowper-symonds", "viscous", None}
+    rate : {"cowper-symonds", "viscous", "cowper-symonds+viscous", None}
         Rate law, see the module docstring.
     contact : {"compression"}
         The barrier pushes only (the only rule: the structure leaves the
@@ -175,7 +178,7 @@ class FrontStructureModel(Model):
             raise InputError(f"segments must be an integer from 1 to 64, got {self.segments!r}")
         if self.rate not in RATE_LAWS:
             raise InputError(f"unknown rate law {self.rate!r} (expected cowper-symonds, "
-                             "viscous or None)")
+                             "viscous, cowper-symonds+viscous or None)")
         if self.contact != "compression":
             raise InputError(f"model 'front-structure' has contact 'compression' only, got "
                              f"{self.contact!r}")
@@ -232,21 +235,53 @@ class FrontStructureModel(Model):
         lin[3] = 0.0
         lin[4] = xn if extrapolation == "hold" else np.inf
         lin[8], lin[9] = -np.inf, np.inf
-        if self.rate == "viscous":
-            lin[5] = P[:, n + 3]
+        c_col = self._viscous_column()
+        if c_col is not None:
+            lin[5] = P[:, c_col]
         hk = np.ascontiguousarray(np.diff(slopes, axis=1).T)   # (n - 1, ns)
         hb = np.ascontiguousarray(np.arange(1, n)[:, None] * dx[None, :])
         hc = np.zeros_like(hk)
         hw = np.full_like(hb, np.inf)
         return ElementCoefficients(lin, hk, hb, hc, hw)
 
+    @property
+    def has_rate_factor(self) -> bool:
+        """Whether the rate law has a Cowper-Symonds factor (``rate_c``, ``rate_p``)."""
+        return self.rate in ("cowper-symonds", "cowper-symonds+viscous")
+
+    def _viscous_column(self) -> int | None:
+        """Column of the viscous ``c`` in a parameter vector (None without one)."""
+        if self.rate not in ("viscous", "cowper-symonds+viscous"):
+            return None
+        return int(self.segments) + (5 if self.has_rate_factor else 3)
+
     def _rate_rows(self, P) -> tuple[np.ndarray, np.ndarray]:
         """``1/C`` (s/m) and ``1/p`` of each set (0 and 1 without a rate factor)."""
         n = int(self.segments)
         ns = P.shape[0]
-        if self.rate == "cowper-symonds":
+        if self.has_rate_factor:
             return 1.0 / P[:, n + 3], 1.0 / P[:, n + 4]
         return np.zeros(ns), np.ones(ns)
+
+    def tangents(self, P, unload, rinv, pinv, vmax) -> tuple[np.ndarray, np.ndarray]:
+        """Tangent stiffness and damping of each set for the step guard (N/m, N s/m):
+        the steepest segment times the rate factor at the fastest crush ``vmax``,
+        or the unloading stiffness ``unload``; the Cowper-Symonds slope
+        ``Fmax dR/dv`` at 1 % of ``vmax`` plus the viscous ``c`` (inf where
+        not finite)."""
+        n = int(self.segments)
+        f = P[:, :n + 1]
+        steep = np.abs(np.diff(f, axis=1)).max(axis=1) / (P[:, n + 1] / n)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            kt = np.maximum(steep * (1.0 + (vmax * rinv) ** pinv), unload)
+            ct = np.zeros(P.shape[0])
+            if self.has_rate_factor:
+                vg = _RATE_GUARD_SPEED * np.maximum(vmax, 1e-9)
+                ct = f.max(axis=1) * pinv * rinv * (vg * rinv) ** (pinv - 1.0)
+            c_col = self._viscous_column()
+            if c_col is not None:
+                ct = ct + P[:, c_col]
+        return kt, np.where(np.isfinite(ct), ct, np.inf)
 
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         n = int(self.segments)
@@ -254,7 +289,7 @@ class FrontStructureModel(Model):
         if (xn <= 0).any():
             i = int(np.argmax(xn <= 0))
             raise ParameterError(f"set {i}: parameter 'x{n}' must be > 0 m, got {xn[i]!r}")
-        if self.rate == "cowper-symonds" and (P[:, n + 4] < 1.0).any():
+        if self.has_rate_factor and (P[:, n + 4] < 1.0).any():
             i = int(np.argmax(P[:, n + 4] < 1.0))
             raise ParameterError(f"set {i}: parameter 'rate_p' must be >= 1, "
                                  f"got {P[i, n + 4]!r}")
@@ -292,28 +327,12 @@ class FrontStructureModel(Model):
         return x, v, a, f, {}
 
     def _step_rates(self, prep, run, crush_limit_m):
-        """Tangent stiffness: the steepest segment times the rate factor at v0,
-        or ``ku``; tangent damping: ``Fmax dR/dv`` at 1 % of v0 (Cowper-Symonds)
-        or ``c`` (viscous)."""
-        P = prep.args["P"]
+        """Tangent stiffness and damping (:meth:`tangents`) over the mass."""
         body = prep.args["body"]
         m_inv, v0 = body[0], body[1]
-        n = int(self.segments)
-        f = P[:, :n + 1]
-        steep = np.abs(np.diff(f, axis=1)).max(axis=1) / (P[:, n + 1] / n)
-        fmax = f.max(axis=1)
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            vmax = np.abs(v0) if run is None else np.maximum(np.abs(v0), np.abs(run[0][1]))
-            rinv, pinv = body[3], body[4]
-            rmax = 1.0 + (vmax * rinv) ** pinv
-            kt = np.maximum(steep * rmax, body[2])
-            vg = _RATE_GUARD_SPEED * np.maximum(vmax, 1e-9)
-            ct = fmax * pinv * rinv * (vg * rinv) ** (pinv - 1.0)
-            if self.rate == "viscous":
-                ct = prep.args["coef"].lin[5].copy()
-            w2 = kt * m_inv
-            rate = np.where(np.isfinite(ct), ct, np.inf) * m_inv
-        return w2, rate, lambda: ()
+        vmax = np.abs(v0) if run is None else np.maximum(np.abs(v0), np.abs(run[0][1]))
+        kt, ct = self.tangents(prep.args["P"], body[2], body[3], body[4], vmax)
+        return kt * m_inv, ct * m_inv, lambda: ()
 
     # -- the curve ----------------------------------------------------------------------
     def spring_force(self, params, x, *, extrapolation: str = "linear") -> np.ndarray:

@@ -66,7 +66,7 @@ from .engine_chain import (
     run_chain,
 )
 from .engine_sdof import KU_RATIO, contact_limits
-from .front import _RATE_GUARD_SPEED, FrontStructureModel
+from .front import FrontStructureModel
 from .params import ParameterSpec
 from .stability import R_CT, R_KMAX, R_KT
 
@@ -83,22 +83,11 @@ UNLOADING = (None, "plastic")
 
 
 def _front_tangent(front, P, body, run):
-    """Tangent stiffness and damping of a tabulated front structure (element 1):
-    the steepest segment times the rate factor at the fastest crush, or the
-    unloading stiffness; the Cowper-Symonds slope at 1 % of v0 (see
-    :meth:`FrontStructureModel._step_rates`)."""
-    n = int(front.segments)
-    f = P[:, :n + 1]
-    steep = np.abs(np.diff(f, axis=1)).max(axis=1) / (P[:, n + 1] / n)
+    """Tangent stiffness and damping of a tabulated front structure (element 1),
+    :meth:`FrontStructureModel.tangents` at the fastest crush."""
     v0 = np.abs(body[2])
     vmax = v0 if run is None else np.maximum(v0, np.abs(run[0][1]))
-    rinv, pinv = body[4], body[5]
-    kt = np.maximum(steep * (1.0 + (vmax * rinv) ** pinv), body[3])
-    vg = _RATE_GUARD_SPEED * np.maximum(vmax, 1e-9)
-    ct = f.max(axis=1) * pinv * rinv * (vg * rinv) ** (pinv - 1.0)
-    if front.rate == "viscous":
-        ct = P[:, n + 3].copy()
-    return kt, np.where(np.isfinite(ct), ct, np.inf)
+    return front.tangents(P, body[3], body[4], body[5], vmax)
 
 
 @dataclass(frozen=True)

@@ -103,6 +103,13 @@ def _count(names, prefix: str) -> int:
     return sum(1 for n in names if n.startswith(prefix) and n[len(prefix):].isdigit())
 
 
+def _rate_of(names) -> str | None:
+    """The front structure's rate law implied by its parameter names."""
+    if "rate_c" in names:
+        return "cowper-symonds+viscous" if "c" in names else "cowper-symonds"
+    return "viscous" if "c" in names else None
+
+
 def infer_options(name: str, names) -> dict[str, Any]:
     """Options implied by a set of parameter names (breakpoints, variant, unloading)."""
     names = set(names)
@@ -116,16 +123,14 @@ def infer_options(name: str, names) -> dict[str, Any]:
         if _count(names, "f") >= 2:
             out["segments"] = _count(names, "f") - 1
         if names:
-            out["rate"] = ("cowper-symonds" if "rate_c" in names
-                           else "viscous" if "c" in names else None)
+            out["rate"] = _rate_of(names)
             if "ku_shape" in names:
                 out["unloading_curve"] = "bilinear"
     elif name == "occupant":
         if _count(names, "f") >= 2:
             out["variant"] = "front"
             out["segments"] = _count(names, "f") - 1
-            out["rate"] = ("cowper-symonds" if "rate_c" in names
-                           else "viscous" if "c" in names else None)
+            out["rate"] = _rate_of(names)
         elif "kn" in names or "rk" in names:
             out["variant"] = "cubic"
         elif _count(names, "k") >= 2:

@@ -1,0 +1,115 @@
+"""The front structure's rate laws against closed forms and an independent integration.
+
+``rate="cowper-symonds+viscous"`` is ``Fs(x) (1 + (v / C)^(1/p)) + c v``. With a
+constant crush force ``F0`` and ``p = 1`` the crushing phase is ``m v dv/dx = -(F0 +
+(F0 / C + c) v)``: the Cowper-Symonds law alone with ``C' = F0 / (F0 / C + c)``, so
+``xm = (m C' / F0) (v0 - C' ln(1 + v0 / C'))``. For a smooth case (a rising curve,
+``p = 3``) the kernel is compared with scipy's ``solve_ivp`` of the same equation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from crashlpm.models import get_model, model_for_parameters
+
+M, V0 = 1600.0, 15.6
+DT = 1.0e-5
+BOTH = "cowper-symonds+viscous"
+
+
+def _table(model, forces, x_end, ku, **extra):
+    n = model.segments
+    p = {f"f{i}": float(f) for i, f in enumerate(forces)}
+    p.update({f"x{n}": x_end, "ku": ku, **extra})
+    return p
+
+
+def test_the_combined_law_declares_both_parameter_sets_and_round_trips():
+    m = get_model("front-structure", rate=BOTH)
+    assert m.parameter_names[-3:] == ("rate_c", "rate_p", "c")
+    assert {s.name: s.unit for s in m.specs}["c"] == "N*s/m"
+    again = model_for_parameters("front-structure", m.typical())
+    assert again.options() == m.options()
+    with_shape = get_model("front-structure", rate=BOTH, unloading_curve="bilinear")
+    assert with_shape.parameter_names[-4:] == ("rate_c", "rate_p", "c", "ku_shape")
+    assert model_for_parameters("front-structure", with_shape.typical()).options() == \
+        with_shape.options()
+
+
+@pytest.mark.parametrize("c", [0.0, 4.0e3, 2.0e4])
+def test_constant_force_with_factor_and_damper_crushes_as_derived(c):
+    model = get_model("front-structure", segments=2, rate=BOTH)
+    F0, C = 2.5e5, 20.0
+    p = _table(model, [F0] * 3, 1.5, 5.0e6, rate_c=C, rate_p=1.0, c=c)
+    r = model.simulate(p, mass_kg=M, speed_mps=V0, dt=DT, duration=0.2)
+    ce = F0 / (F0 / C + c)
+    xm = M * ce / F0 * (V0 - ce * math.log1p(V0 / ce))
+    assert r.max_crush_m == pytest.approx(xm, rel=1e-4)
+    # the force at contact: the factor's and the damper's, both at v0
+    assert r.force[1] == pytest.approx(F0 * (1.0 + V0 / C) + c * V0, rel=1e-3)
+
+
+def test_the_kernel_agrees_with_an_independent_integration():
+    """A rising curve F0 + K x, p = 3 and a damper, crushing phase to the largest
+    crush: the compiled kernel (RK4) and scipy's solve_ivp (DOP853) of ``m x'' =
+    -(Fs(x) (1 + (v/C)^(1/p)) + c v)``."""
+    model = get_model("front-structure", segments=4, rate=BOTH)
+    F0, K, C, P, c, x_end = 1.2e5, 4.0e5, 60.0, 3.0, 8.0e3, 1.2
+    forces = F0 + K * x_end * np.arange(5) / 4
+    p = _table(model, forces, x_end, 2.0e7, rate_c=C, rate_p=P, c=c)
+    r = model.simulate(p, mass_kg=M, speed_mps=V0, dt=2.0e-5, duration=0.2, scheme="rk4")
+
+    def rhs(_t, y):
+        x, v = y
+        vp = max(v, 0.0)
+        return [v, -((F0 + K * x) * (1.0 + (vp / C) ** (1.0 / P)) + c * v) / M]
+
+    def stop(_t, y):
+        return y[1]
+
+    stop.terminal = True
+    ref = solve_ivp(rhs, (0.0, 0.2), [0.0, V0], method="DOP853", rtol=1e-11, atol=1e-12,
+                    events=stop)
+    assert r.max_crush_m == pytest.approx(ref.y_events[0][0][0], rel=2e-5)
+    assert r.t[int(np.argmax(r.x))] == pytest.approx(ref.t_events[0][0], abs=4.0e-5)
+    # mid-crush, the kernel's speed against the reference's at the same time
+    t_mid = 0.5 * ref.t_events[0][0]
+    mid = solve_ivp(rhs, (0.0, t_mid), [0.0, V0], method="DOP853", rtol=1e-11, atol=1e-12)
+    i = round(t_mid / 2.0e-5)
+    assert np.interp(t_mid, r.t[i - 2:i + 3], r.v[i - 2:i + 3]) == pytest.approx(
+        mid.y[1, -1], rel=1e-5)
+
+
+def test_the_damper_dissipates_in_unloading_too():
+    """Elastic unloading (ku equal to the slope of the linear curve ``K x``): with no
+    damper the car leaves at v0. With one, the kinetic energy lost is the damper's
+    work while the barrier carries load plus the spring energy ``K x_s^2 / 2`` left
+    where the force first returns to zero (at ``x_s = c |v| / K > 0``: the barrier
+    never pulls, so the car leaves the still-compressed spring)."""
+    model = get_model("front-structure", segments=4, rate=BOTH)
+    K, x_end = 6.0e5, 1.5
+    forces = K * x_end * np.arange(5) / 4
+    # a factor of 1 + 1.5e-11 at v0: the damper alone
+    base = _table(model, forces, x_end, K, rate_c=1.0e12, rate_p=1.0)
+    free = model.simulate({**base, "c": 0.0}, mass_kg=M, speed_mps=V0, dt=DT, duration=0.3,
+                          scheme="rk4")
+    assert -free.v[-1] == pytest.approx(V0, rel=1e-4)
+    c = 6.0e3
+    r = model.simulate({**base, "c": c}, mass_kg=M, speed_mps=V0, dt=DT, duration=0.3,
+                       scheme="rk4")
+    im = int(np.argmax(r.x))
+    ks = im + int(np.argmax(r.force[im:] <= 0.0))
+    loaded = np.arange(r.t.size) < ks
+    power = c * r.v * r.v * loaded
+    work = np.concatenate(([0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(r.t))))
+    left = 0.5 * K * r.x[ks] ** 2
+    assert r.x[ks] == pytest.approx(c * -r.v[ks] / K, rel=1e-2)
+    lost = 0.5 * M * (V0 * V0 - r.v[-1] ** 2)
+    assert lost == pytest.approx(work[ks] + left, rel=2e-3)
+    # the damper works in both phases: loading to the largest crush, then unloading
+    assert 0.2 * work[ks] < work[ks] - work[im] < 0.8 * work[ks]
