@@ -123,18 +123,18 @@ def _front():
     return front, set(params)
 
 
-def _model(spec: ModelSpec):
-    """The model ``crashlpm fit --model NAME --option ...`` fits: the spec's options
-    over the model's fit defaults (``crashlpm.models.FIT_DEFAULTS``) where they
-    shape none of them."""
+def _model(spec: ModelSpec, tests: int = 1):
+    """The model ``crashlpm fit --model NAME --option ... PATH x tests`` fits: the
+    spec's options over the model's fit defaults (``crashlpm.models.FIT_DEFAULTS``,
+    for several tests ``FIT_DEFAULTS_SEVERAL_TESTS``) that they leave open."""
     from crashlpm.models import get_model
 
     try:
         from crashlpm.models import fit_default_options
     except ImportError:  # a crashlpm without fit defaults
         return get_model(spec.name, **spec.options)
-    return get_model(spec.name, **{**fit_default_options(spec.name, spec.options),
-                                   **spec.options})
+    defaults = fit_default_options(spec.name, spec.options, tests=tests)
+    return get_model(spec.name, **{**defaults, **spec.options})
 
 
 def _api_fit_one(test: TestFile, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
@@ -163,7 +163,7 @@ def _api_fit_many(tests, spec: ModelSpec, seed: int, settings: dict | None) -> d
     per = {k: [t.options[k] for t in tests] for k in ("mass_kg", "speed_kmh", "static_crush_m")
            if all(k in t.options for t in tests)}
     per = {k: v for k, v in per.items() if accepted is None or k in accepted}
-    model = _model(spec)
+    model = _model(spec, len(tests))
     fit = front([t.path for t in tests], model,
                 channel=tests[0].options["channel"], unit=tests[0].options["unit"],
                 seed=seed, settings=settings, **{**per, **_fit_kwargs(spec, model)})
@@ -208,7 +208,7 @@ def _cli_fit(tests, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
         args += ["--option", f"{k}={_fmt(v)}"]
     fit = dict(spec.fit)
     if "damping_max" in fit:
-        bounds = _fit_kwargs(spec, _model(spec))["bounds"]
+        bounds = _fit_kwargs(spec, _model(spec, len(tests)))["bounds"]
         del fit["damping_max"]
         args += ["--bounds", ",".join(f"{k}={lo:g}:{hi:g}" for k, (lo, hi) in bounds.items())]
     for k, v in fit.items():

@@ -85,12 +85,12 @@ def test_the_kernel_agrees_with_an_independent_integration():
         mid.y[1, -1], rel=1e-5)
 
 
-def test_the_damper_dissipates_in_unloading_too():
-    """Elastic unloading (ku equal to the slope of the linear curve ``K x``): with no
-    damper the car leaves at v0. With one, the kinetic energy lost is the damper's
-    work while the barrier carries load plus the spring energy ``K x_s^2 / 2`` left
-    where the force first returns to zero (at ``x_s = c |v| / K > 0``: the barrier
-    never pulls, so the car leaves the still-compressed spring)."""
+def test_the_rate_law_acts_on_the_loading_curve_only():
+    """Elastic unloading (ku equal to the slope of the linear curve ``K x``) and a
+    damper: the damper works while the structure crushes, then the structure
+    springs back rate-free to its set (zero here). So the car leaves at
+    ``sqrt(2 (E0 - W) / m)`` with ``W`` the damper's work to the largest crush, and
+    the barrier force returns to zero at the set."""
     model = get_model("front-structure", segments=4, rate=BOTH)
     K, x_end = 6.0e5, 1.5
     forces = K * x_end * np.arange(5) / 4
@@ -103,13 +103,11 @@ def test_the_damper_dissipates_in_unloading_too():
     r = model.simulate({**base, "c": c}, mass_kg=M, speed_mps=V0, dt=DT, duration=0.3,
                        scheme="rk4")
     im = int(np.argmax(r.x))
+    power = c * r.v[:im + 1] ** 2
+    work = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(r.t[:im + 1])))
+    assert 0.5 * M * r.v[-1] ** 2 == pytest.approx(0.5 * M * V0 * V0 - work, rel=1e-4)
+    # no damper force after the largest crush: the force is the unloading line's
+    after = slice(im + 1, im + 2000)
+    assert np.allclose(r.force[after], K * r.x[after], rtol=1e-9, atol=1e-6)
     ks = im + int(np.argmax(r.force[im:] <= 0.0))
-    loaded = np.arange(r.t.size) < ks
-    power = c * r.v * r.v * loaded
-    work = np.concatenate(([0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(r.t))))
-    left = 0.5 * K * r.x[ks] ** 2
-    assert r.x[ks] == pytest.approx(c * -r.v[ks] / K, rel=1e-2)
-    lost = 0.5 * M * (V0 * V0 - r.v[-1] ** 2)
-    assert lost == pytest.approx(work[ks] + left, rel=2e-3)
-    # the damper works in both phases: loading to the largest crush, then unloading
-    assert 0.2 * work[ks] < work[ks] - work[im] < 0.8 * work[ks]
+    assert r.x[ks] == pytest.approx(0.0, abs=V0 * DT * 2)

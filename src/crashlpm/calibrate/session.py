@@ -100,7 +100,9 @@ def calibrate(
         A name whose options shape none of its form takes the fit defaults of
         :data:`~crashlpm.models.FIT_DEFAULTS` (the elasto-plastic two-mass
         models, the occupant's fitted slack, front-structure's two-line
-        unloading), as ``crashlpm fit`` does; a model value is used as it is.
+        unloading, and from several tests its viscous term beside the rate
+        factor: :data:`~crashlpm.models.FIT_DEFAULTS_SEVERAL_TESTS`), as
+        ``crashlpm fit`` does; a model value is used as it is.
     channel : int or str, optional
         The vehicle's acceleration channel (the only one if omitted);
         ``"93+94"`` averages channels (the provenance's ``average`` keeps the
@@ -142,7 +144,9 @@ def calibrate(
 
     if isinstance(model, str):  # a name takes the fit's defaults, as `crashlpm fit` does
         options = dict(model_options or {})
-        model = get_model(model, **{**fit_default_options(model, options), **options})
+        tests = len(test) if isinstance(test, (list, tuple)) else 1
+        defaults = fit_default_options(model, options, tests=tests)
+        model = get_model(model, **{**defaults, **options})
     elif not isinstance(model, Model):
         raise InputError(f"model must be a model name or a crashlpm.models model, got {model!r}")
     elif model_options:

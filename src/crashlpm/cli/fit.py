@@ -106,7 +106,8 @@ def model_from_args(args):
     from ..models import fit_default_options, get_model
 
     options = model_options(args)
-    return get_model(args.model, **{**fit_default_options(args.model, options), **options})
+    defaults = fit_default_options(args.model, options, tests=len(args.path))
+    return get_model(args.model, **{**defaults, **options})
 
 
 def add_parser(sub) -> argparse.ArgumentParser:

@@ -51,6 +51,7 @@ from .params import ParameterSpec, piecewise_names, piecewise_specs
 from .reference import kelvin_piecewise_python
 from .registry import (
     FIT_DEFAULTS,
+    FIT_DEFAULTS_SEVERAL_TESTS,
     MODEL_OPTIONS,
     MODELS,
     fit_default_options,
@@ -68,6 +69,7 @@ __all__ = [
     "MODELS",
     "MODEL_OPTIONS",
     "FIT_DEFAULTS",
+    "FIT_DEFAULTS_SEVERAL_TESTS",
     "fit_default_options",
     "get_model",
     "model_from_dict",

@@ -19,7 +19,10 @@ rate law (``rate=``)
     ``"viscous"``: ``Fs(x) + c v`` with ``c`` (N s/m);
     ``"cowper-symonds+viscous"``: both, ``Fs(x) (1 + (v / C)^(1/p)) + c v``
     (a rate factor on the crush force and a viscous force from the first
-    contact; the viscous term acts in unloading too); ``None``: rate-free.
+    contact); ``None``: rate-free. Every law acts while the structure
+    crushes, on the loading curve: the unloading curve (the crushed
+    structure's spring-back) is rate-free, so the barrier force returns to
+    zero at the permanent set.
 unloading (``unloading_curve=``)
     elasto-plastic, as every crushed front is: below the largest crush
     ``xm`` reached (force ``Fm = Fs(xm)``) the structure unloads, from its

@@ -97,9 +97,12 @@ def _accel(X1, V1, X2, V2, A1, A2, F1, F2, lin, hk, hb, hc, hw, lin2, hk2, hb2, 
             if xx >= xm:
                 vr = max(V1[j], 0.0) * body[4, j]
                 fs = fl * (1.0 + vr ** body[5, j]) if plastic == 2 else fl
+                if plastic == 2:   # a tabulated force: the rate law on the loading curve
+                    c = max(c, 0.0) * (V1[j] > 0.0)
             else:
                 ku = body[3, j] * fm / max(xm, 1e-300) if plastic == 1 else body[3, j]
                 fs = max(fm + ku * (xx - xm), 0.0)
+                c = 0.0 if plastic == 2 else c
         f = fs + max(c, 0.0) * V1[j]
         F1[j] = max(f, floor1) if inside else 0.0
         s = X2[j] - xx

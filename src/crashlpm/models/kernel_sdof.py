@@ -29,7 +29,9 @@ and a shape ``q >= 1`` that moves the permanent set to ``xp = xm - q Fm /
 ku``: the power law ``F = Fm s^q``, ``s = (x - xp) / (xm - xp)`` (3), or
 the line down to the force ``b Fm`` and from there a line to ``(xp, 0)``
 (4, ``b`` the tail fraction of ``par``); ``q = 1`` is the line, computed
-as the line.
+as the line. A tabulated force's rate law (the factor and the viscous
+term) acts on the loading curve only; the secant form's damper acts
+throughout.
 
 Each pass writes at most five arrays: with more, LLVM cannot prove the
 arrays distinct with few runtime checks and does not vectorise the loop.
@@ -296,9 +298,14 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
                         # below the largest crush: the line of slope ku through
                         # (xm, Fm), never the loading curve (elasto-plastic)
                         ku = ratio[j] * fm / max(xm, 1e-300) if plastic == 1 else ratio[j]
+                        # the viscous term: everywhere for the secant form (1); for a
+                        # tabulated force (>= 2), with the rate factor, on the loading
+                        # curve only (the unloading curve is rate-free)
+                        cv = max(c, 0.0) * VS[j]
                         if xx >= xm:
                             vr = max(VS[j], 0.0) * rinv[j]
                             fs = fl * (1.0 + vr ** pinv[j]) if plastic >= 2 else fl
+                            cv = max(c, 0.0) * max(VS[j], 0.0) if plastic >= 2 else cv
                         elif plastic <= 2 or shape[j] == 1.0:
                             fs = max(fm + ku * (xx - xm), 0.0)
                         elif plastic == 3:
@@ -313,7 +320,9 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
                             b = tail[j]
                             dx = xx - xm
                             fs = max(fm + ku * dx, b * (ku * dx + q * fm) / (q - 1.0 + b), 0.0)
-                        f = fs + max(c, 0.0) * VS[j]
+                        if xx < xm and plastic >= 2:
+                            cv = 0.0
+                        f = fs + cv
                         F[j] = max(f, floor) if inside else 0.0
                 # -- update ----------------------------------------------------------
                 if i == 0 or scheme == EULER or (scheme == RK4 and st == 3):

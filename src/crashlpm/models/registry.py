@@ -87,16 +87,34 @@ FIT_DEFAULTS: dict[str, dict[str, Any]] = {
     # at the line's
     "front-structure": {"unloading_curve": "bilinear"},
 }
+#: options a calibration on several tests adds to :data:`FIT_DEFAULTS`: tests at two
+#: or more speeds tell a viscous force from a rate factor on the crush force (one
+#: test cannot: along one pulse crush and crush rate move together), so the front
+#: structure takes both (docs/validation.md, "Rate law")
+FIT_DEFAULTS_SEVERAL_TESTS: dict[str, dict[str, Any]] = {
+    "front-structure": {"rate": "cowper-symonds+viscous"},
+}
 _SHAPING = ("variant", "unloading", "breakpoints", "segments", "rate")
-#: the options that replace a model's fit defaults, where not every shaping option does
-_SHAPING_OF = {"front-structure": ("unloading_curve",)}
+#: models whose fit defaults are independent of each other: an option given
+#: replaces its own default only
+_PER_OPTION = ("front-structure",)
 
 
-def fit_default_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
-    """The :data:`FIT_DEFAULTS` of model ``name`` unless ``options`` shape it already."""
-    if any(k in options for k in _SHAPING_OF.get(name, _SHAPING)):
+def fit_default_options(name: str, options: Mapping[str, Any], *,
+                        tests: int = 1) -> dict[str, Any]:
+    """The fit defaults of model ``name`` (:data:`FIT_DEFAULTS`, and with ``tests``
+    of two or more :data:`FIT_DEFAULTS_SEVERAL_TESTS`) that ``options`` leave open.
+
+    For most models any shaping option replaces all of them; for the front
+    structure each option replaces its own default only."""
+    defaults = dict(FIT_DEFAULTS.get(name, {}))
+    if int(tests) > 1:
+        defaults.update(FIT_DEFAULTS_SEVERAL_TESTS.get(name, {}))
+    if name in _PER_OPTION:
+        return {k: v for k, v in defaults.items() if k not in options}
+    if any(k in options for k in _SHAPING):
         return {}
-    return dict(FIT_DEFAULTS.get(name, {}))
+    return defaults
 
 
 def _count(names, prefix: str) -> int:
