@@ -256,6 +256,35 @@ def predict_at(fit: dict, speeds_kmh, *, backend: str = "api") -> list[dict]:
     return [row.to_dict() for row in predict(fit, speeds_kmh=list(speeds_kmh)).rows]
 
 
+def kappa_scan(fit: dict, speeds_kmh, kappas, truths: dict) -> dict:
+    """The band of Cm at each speed for each form coefficient ``kappa`` of the
+    model-form allowance in place of crashlpm's own
+    (``crashlpm.predict.allowance.FORM_COEFFICIENTS``), on the same fit:
+    ``{"0.25": {"inside": [True, ...], "width": [m, ...]}, ...}`` in the order of
+    ``speeds_kmh`` (None where a row has no band)."""
+    from crashlpm.predict import band, predict
+
+    own = band.form_coefficient
+    out = {}
+    try:
+        for kappa in kappas:
+            band.form_coefficient = lambda *_a, k=float(kappa), **_kw: k
+            inside, width = [], []
+            for r in predict(fit, speeds_kmh=list(speeds_kmh)).rows:
+                lo_hi = (r.to_dict().get("band") or {}).get("max_crush_m")
+                if lo_hi is None or None in lo_hi:
+                    inside.append(None)
+                    width.append(None)
+                    continue
+                ref = float(truths[float(r.speed_kmh)]["max_crush_m"])
+                inside.append(bool(float(lo_hi[0]) <= ref <= float(lo_hi[1])))
+                width.append(float(lo_hi[1]) - float(lo_hi[0]))
+            out[f"{float(kappa):g}"] = {"inside": inside, "width": width}
+    finally:
+        band.form_coefficient = own
+    return out
+
+
 def _num(x) -> float:
     return float("nan") if x is None else float(x)
 
@@ -298,7 +327,9 @@ def evaluate(task: dict) -> dict:
 
     ``task`` holds ``ref``, ``model`` (spec text), ``config``, ``seed``,
     ``tests`` (list of ``{"path", "options"}``), ``truths`` (speed -> truth),
-    ``settings`` and ``backend``. Never raises: a failure is a status.
+    ``settings``, ``backend`` and optionally ``kappas`` (form coefficients to
+    scan the band's allowance over: :func:`kappa_scan`, the result's
+    ``kappa_scan``). Never raises: a failure is a status.
     """
     import time
 
@@ -316,7 +347,11 @@ def evaluate(task: dict) -> dict:
     except Exception as exc:  # a failed fit is a result of the validation, not a crash
         return {**base, "status": "failed", "note": f"{type(exc).__name__}: {exc}"}
     cost = fit.get("cost")
-    return {**base, "status": "ok", "cost": None if cost is None else float(cost),
+    extra = {}
+    if task.get("kappas") and task.get("backend", "api") == "api":
+        extra["kappa_scan"] = kappa_scan(fit, SPEEDS_KMH, task["kappas"],
+                                         {float(k): v for k, v in task["truths"].items()})
+    return {**base, **extra, "status": "ok", "cost": None if cost is None else float(cost),
             "elapsed_s": time.perf_counter() - start,
             # CPU of this process (the API backend; the CLI's fit runs in a child)
             "fit_cpu_s": fit_cpu_s, "cpu_s": time.process_time() - cpu,

@@ -216,6 +216,9 @@ def parse_args(argv):
                    help="append every result to this file as it finishes (one JSON a line); "
                    "runs already in it are read back, not rerun")
     p.add_argument("--work", default=None, help="directory for the test files (default: temp)")
+    p.add_argument("--kappas", type=lambda s: [float(x) for x in _list(s)], default=None,
+                   help="comma list of form coefficients of the band's allowance to scan "
+                   "on every fit (results' kappa_scan; validation_summary.py tabulates it)")
     args = p.parse_args(argv)
     refs = []
     for r in args.refs:
@@ -242,7 +245,7 @@ def run(args) -> tuple[str, list[dict]]:
         needed = {v for c in args.configs for v in CONFIGS[c]}
         truths, files = prepare(args.refs, args.seeds, needed, work, clean=args.clean)
         tasks = [{"ref": r, "model": m, "config": c, "seed": s, "settings": args.settings,
-                  "backend": args.backend, "truths": truths[r],
+                  "backend": args.backend, "truths": truths[r], "kappas": args.kappas,
                   "tests": [files[(r, v, s)] for v in CONFIGS[c]]}
                  for c in args.configs for m in args.models for r in args.refs
                  for s in args.seeds]

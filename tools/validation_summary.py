@@ -63,6 +63,8 @@ def _load(path: str) -> list[dict]:
             cur["central_gap_m"] = max(cur.get("central_gap_m", 0.0), gap)
         if cur["rows"] is None or not plain:
             cur["rows"] = r["rows"]
+        if "kappa_scan" in r:
+            cur["kappa_scan"] = r["kappa_scan"]
     return list(merged.values())
 
 
@@ -74,61 +76,65 @@ def _fmt(x, fmt: str) -> str:
     return "–" if x is None or not math.isfinite(x) else format(x, fmt)
 
 
+def _groups(results: list[dict]):
+    """``(model, config, subset name, results)`` by configuration, model and subset."""
+    keys = sorted({(r["model"], r["config"]) for r in results},
+                  key=lambda k: (list(CONFIGS).index(k[1]), k[0]))
+    for model, config in keys:
+        for name, subset in (("choose", references.CHOOSE), ("hold-out", references.HOLDOUT)):
+            mine = [r for r in results if r["model"] == model and r["config"] == config
+                    and r["ref"] in subset]
+            if mine:
+                yield model, config, name, mine
+
+
 def summary(results: list[dict]) -> str:
     head = ("| model | config | set | runs | worst abs dCm, other speeds (cm) | median over "
             "references of their worst | median of all | no Cm | worst abs dCm, all speeds | Cm in band, all speeds | band width median / max "
             "(cm) | Cm in the ensemble's range alone | its width median / max (cm) | worst abs dtm (ms) | worst abs dASI | rebound err 56 max (m/s) | "
             "fit CPU median / max (s) | with ensemble (runs) |")
     out = [head, "|---|---|---|" + "---:|" * 15]
-    keys = sorted({(r["model"], r["config"]) for r in results},
-                  key=lambda k: (list(CONFIGS).index(k[1]), k[0]))
-    for model, config in keys:
-        cal = CONFIGS[config]
-        other = [v for v in SPEEDS_KMH if v not in cal]
-        for name, subset in (("choose", references.CHOOSE), ("hold-out", references.HOLDOUT)):
-            mine = [r for r in results if r["model"] == model and r["config"] == config
-                    and r["ref"] in subset]
-            if not mine:
-                continue
-            nan = sum(not math.isfinite(c["error"]) for r in mine
-                      for c in _cells(r, "max_crush_m", SPEEDS_KMH))
-            per_ref = [max((abs(c["error"]) * 100 for c in _cells(r, "max_crush_m", other)
-                            if math.isfinite(c["error"])), default=math.nan) for r in mine]
-            e_oth = [abs(c["error"]) * 100 for r in mine for c in _cells(r, "max_crush_m", other)
-                     if math.isfinite(c["error"])]
-            e_all = [abs(c["error"]) * 100 for r in mine
-                     for c in _cells(r, "max_crush_m", SPEEDS_KMH) if math.isfinite(c["error"])]
-            ins = [c["inside"] for r in mine for c in _cells(r, "max_crush_m", SPEEDS_KMH)
-                   if c.get("inside") is not None]
-            wid = [c["width"] * 100 for r in mine for c in _cells(r, "max_crush_m", SPEEDS_KMH)
-                   if c.get("width") is not None]
-            ins_e = [c["inside_ensemble"] for r in mine
-                     for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "inside_ensemble" in c]
-            wid_e = [c["width_ensemble"] * 100 for r in mine
-                     for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "width_ensemble" in c]
-            tm = [abs(c["error"]) * 1e3 for r in mine
-                  for c in _cells(r, "time_of_max_crush_s", other)]
-            asi = [abs(c["error"]) for r in mine for c in _cells(r, "asi", other)]
-            reb = [abs(c["error"]) for r in mine
-                   for c in _cells(r, "rebound_velocity_mps", (56.0,))]
-            cpu = [r["fit_cpu_s"] for r in mine if r.get("fit_cpu_s") is not None]
-            ens = [r["ensemble_cpu_s"] for r in mine if r.get("ensemble_cpu_s") is not None]
-            band = f"{sum(ins)}/{len(ins)}" if ins else "n/a"
-            widths = (f"{statistics.median(wid):.1f} / {max(wid):.1f}" if wid else "n/a")
-            widths += " | " + (f"{sum(ins_e)}/{len(ins_e)}" if ins_e else "n/a")
-            widths += " | " + (f"{statistics.median(wid_e):.1f} / {max(wid_e):.1f}"
-                               if wid_e else "n/a")
-            cpus = (f"{statistics.median(cpu):.1f} / {max(cpu):.1f}" if cpu else "–")
-            cpus += " | " + (f"{statistics.median(ens):.0f} / {max(ens):.0f} ({len(ens)})"
-                             if ens else "–")
-            out.append(
-                f"| {model} | {config} | {name} | {len(mine)} | {_fmt(max(e_oth), '.1f')} | "
-                f"{_fmt(statistics.median(per_ref), '.1f')} | "
-                f"{_fmt(statistics.median(e_oth), '.1f')} | {nan} | "
-                f"{_fmt(max(e_all), '.1f')} | {band} | "
-                f"{widths} | {_fmt(max(tm, default=math.nan), '.1f')} | "
-                f"{_fmt(max(asi, default=math.nan), '.2f')} | "
-                f"{_fmt(max(reb, default=math.nan), '.1f')} | {cpus} |")
+    for model, config, name, mine in _groups(results):
+        other = [v for v in SPEEDS_KMH if v not in CONFIGS[config]]
+        nan = sum(not math.isfinite(c["error"]) for r in mine
+                  for c in _cells(r, "max_crush_m", SPEEDS_KMH))
+        per_ref = [max((abs(c["error"]) * 100 for c in _cells(r, "max_crush_m", other)
+                        if math.isfinite(c["error"])), default=math.nan) for r in mine]
+        e_oth = [abs(c["error"]) * 100 for r in mine for c in _cells(r, "max_crush_m", other)
+                 if math.isfinite(c["error"])]
+        e_all = [abs(c["error"]) * 100 for r in mine
+                 for c in _cells(r, "max_crush_m", SPEEDS_KMH) if math.isfinite(c["error"])]
+        ins = [c["inside"] for r in mine for c in _cells(r, "max_crush_m", SPEEDS_KMH)
+               if c.get("inside") is not None]
+        wid = [c["width"] * 100 for r in mine for c in _cells(r, "max_crush_m", SPEEDS_KMH)
+               if c.get("width") is not None]
+        ins_e = [c["inside_ensemble"] for r in mine
+                 for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "inside_ensemble" in c]
+        wid_e = [c["width_ensemble"] * 100 for r in mine
+                 for c in _cells(r, "max_crush_m", SPEEDS_KMH) if "width_ensemble" in c]
+        tm = [abs(c["error"]) * 1e3 for r in mine
+              for c in _cells(r, "time_of_max_crush_s", other)]
+        asi = [abs(c["error"]) for r in mine for c in _cells(r, "asi", other)]
+        reb = [abs(c["error"]) for r in mine
+               for c in _cells(r, "rebound_velocity_mps", (56.0,))]
+        cpu = [r["fit_cpu_s"] for r in mine if r.get("fit_cpu_s") is not None]
+        ens = [r["ensemble_cpu_s"] for r in mine if r.get("ensemble_cpu_s") is not None]
+        band = f"{sum(ins)}/{len(ins)}" if ins else "n/a"
+        widths = (f"{statistics.median(wid):.1f} / {max(wid):.1f}" if wid else "n/a")
+        widths += " | " + (f"{sum(ins_e)}/{len(ins_e)}" if ins_e else "n/a")
+        widths += " | " + (f"{statistics.median(wid_e):.1f} / {max(wid_e):.1f}"
+                           if wid_e else "n/a")
+        cpus = (f"{statistics.median(cpu):.1f} / {max(cpu):.1f}" if cpu else "–")
+        cpus += " | " + (f"{statistics.median(ens):.0f} / {max(ens):.0f} ({len(ens)})"
+                         if ens else "–")
+        out.append(
+            f"| {model} | {config} | {name} | {len(mine)} | {_fmt(max(e_oth), '.1f')} | "
+            f"{_fmt(statistics.median(per_ref), '.1f')} | "
+            f"{_fmt(statistics.median(e_oth), '.1f')} | {nan} | "
+            f"{_fmt(max(e_all), '.1f')} | {band} | "
+            f"{widths} | {_fmt(max(tm, default=math.nan), '.1f')} | "
+            f"{_fmt(max(asi, default=math.nan), '.2f')} | "
+            f"{_fmt(max(reb, default=math.nan), '.1f')} | {cpus} |")
     return "\n".join(out)
 
 
@@ -186,6 +192,28 @@ def detail_tm_asi(results: list[dict]) -> str:
     return "\n".join(out)
 
 
+def kappa_table(results: list[dict]) -> str:
+    """Per model, configuration and subset, for each scanned form coefficient: the
+    truth of Cm in the band at every speed, and the band width median (cm)."""
+    scanned = [r for r in results if r.get("kappa_scan")]
+    if not scanned:
+        return ""
+    kappas = sorted({k for r in scanned for k in r["kappa_scan"]}, key=float)
+    out = ["| model | config | set | " + " | ".join(f"kappa {k}" for k in kappas) + " |",
+           "|---|---|---|" + "---:|" * len(kappas)]
+    for model, config, name, mine in _groups(scanned):
+        cells = []
+        for k in kappas:
+            marks = [m for r in mine for m in r["kappa_scan"].get(k, {}).get("inside", [])
+                     if m is not None]
+            widths = [w for r in mine for w in r["kappa_scan"].get(k, {}).get("width", [])
+                      if w is not None and math.isfinite(w)]
+            cells.append(f"{sum(marks)}/{len(marks)}, "
+                         f"{_fmt(100 * statistics.median(widths) if widths else None, '.1f')} cm")
+        out.append(f"| {model} | {config} | {name} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("jsonl", help="results of validate_prediction.py --jsonl")
@@ -200,6 +228,10 @@ def main(argv=None) -> int:
     print(detail(results))
     print()
     print(detail_tm_asi(results))
+    scan = kappa_table(results)
+    if scan:
+        print()
+        print(scan)
     return 0
 
 

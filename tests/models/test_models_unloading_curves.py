@@ -225,3 +225,16 @@ def test_fit_defaults_give_the_front_structure_the_two_line_unloading():
         "unloading_curve": "bilinear"}
     assert fit_default_options("front-structure", {"unloading_curve": "line"}) == {}
     assert get_model("front-structure").unloading_curve == "line"   # the model's own default
+
+
+def test_from_several_tests_the_front_structure_takes_both_rate_terms():
+    assert fit_default_options("front-structure", {}, tests=2) == {
+        "unloading_curve": "bilinear", "rate": "cowper-symonds+viscous"}
+    # each option replaces its own default only
+    assert fit_default_options("front-structure", {"rate": "viscous"}, tests=3) == {
+        "unloading_curve": "bilinear"}
+    assert fit_default_options("front-structure", {"unloading_curve": "line"}, tests=2) == {
+        "rate": "cowper-symonds+viscous"}
+    # one test keeps the factor alone; other models are not touched by the count
+    assert "rate" not in fit_default_options("front-structure", {}, tests=1)
+    assert fit_default_options("occupant", {}, tests=2) == fit_default_options("occupant", {})

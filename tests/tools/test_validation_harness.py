@@ -163,3 +163,51 @@ def test_summary_counts_band_membership_and_takes_worst_and_median():
     cells = [c.strip() for c in line.split("|")]
     assert cells[5:10] == ["+2.0 / 1.0", "+2.0 / 1.0", "+0.0 / 1.0*", "+2.0 / 1.0",
                            "+2.0 / 1.0 !"]
+
+
+def test_the_harness_fits_the_model_crashlpm_fit_fits():
+    from harness import _model
+
+    one = _model(ModelSpec.parse("front-structure"))
+    assert (one.unloading_curve, one.rate) == ("bilinear", "cowper-symonds")
+    two = _model(ModelSpec.parse("front-structure"), 2)
+    assert (two.unloading_curve, two.rate) == ("bilinear", "cowper-symonds+viscous")
+    given = _model(ModelSpec.parse("front-structure:rate=viscous,unloading_curve=line"), 2)
+    assert (given.unloading_curve, given.rate) == ("line", "viscous")
+
+
+def test_kappa_scan_widens_the_band_with_the_coefficient_and_restores_crashlpm_s():
+    import json
+
+    from harness import kappa_scan
+
+    from crashlpm.predict import band, predict
+
+    fit = json.loads((Path(__file__).resolve().parents[1] / "golden" / "demo_fit.json")
+                     .read_text())
+    own = band.form_coefficient
+    rows = [r.to_dict() for r in predict(fit, speeds_kmh=list(SPEEDS_KMH)).rows]
+    central = {float(r["speed_kmh"]): {"max_crush_m": r["max_crush_m"]} for r in rows}
+    scan = kappa_scan(fit, SPEEDS_KMH, [0.0, 0.5, 2.0], central)
+    assert band.form_coefficient is own
+    assert list(scan) == ["0", "0.5", "2"]
+    # the central value always lies in its band; the band grows with kappa away from
+    # the test (56 km/h) and not at it
+    assert all(all(scan[k]["inside"]) for k in scan)
+    w0, w1, w2 = (scan[k]["width"] for k in scan)
+    i56 = SPEEDS_KMH.index(56.0)
+    assert all(a < b < c for i, (a, b, c) in enumerate(zip(w0, w1, w2)) if i != i56)
+    assert w0[i56] == pytest.approx(w2[i56], rel=1e-9)
+
+
+def test_kappa_table_counts_the_band_at_each_scanned_coefficient():
+    import validation_summary
+
+    res = _fake_result()
+    res["kappa_scan"] = {"0.2": {"inside": [True, False, True, True, False],
+                                 "width": [0.02] * 5},
+                         "0.3": {"inside": [True] * 5, "width": [0.03] * 5}}
+    table = validation_summary.kappa_table([res])
+    row = next(line for line in table.splitlines() if "| choose |" in line)
+    assert row.endswith("| 3/5, 2.0 cm | 5/5, 3.0 cm |")
+    assert validation_summary.kappa_table([_fake_result()]) == ""
