@@ -68,7 +68,16 @@ def test_demo_fits_predicts_and_writes_report(tmp_path, capsys):
     ref = json.loads((folder / "metrics.json").read_text())["test"]["metadata"]["reference"]
     # the fitted model's crush matches the reference model's within 1 cm
     assert fit["metrics_model"]["max_crush_m"] == pytest.approx(ref["max_body_crush_m"], abs=0.01)
-    assert fit["model_options"]["unloading"] == "plastic"
+    # crashlpm's default model with its fit defaults: from one test the rate factor
+    # alone, from two both rate terms
+    from crashlpm.calibrate.defaults import DEFAULT_MODEL
+
+    assert fit["model"] == DEFAULT_MODEL
+    assert fit["model_options"]["unloading_curve"] == "bilinear"
+    assert fit["model_options"]["rate"] == "cowper-symonds"
+    fit2 = json.loads((folder / "fit2.json").read_text())
+    assert fit2["model_options"]["rate"] == "cowper-symonds+viscous"
+    assert len(fit2["tests"]) == 2
     # rebound within 1 m/s of the test's
     assert fit["metrics_model"]["rebound_velocity_mps"] == pytest.approx(
         fit["metrics_test"]["rebound_velocity_mps"], abs=1.0)

@@ -2,11 +2,13 @@
 
 Reads the synthetic crash test that ships with crashlpm (a 1500 kg car into
 a rigid wall at 56 km/h, made by a reference model richer than the fitted
-one), computes its pulse metrics, calibrates ``kelvin-piecewise`` with
-plastic unloading to its vehicle channel, predicts 40 to 72 km/h and writes
-``fit.json``, ``metrics.json``, ``prediction.csv`` and ``report.html`` into
-``DIR``. It then calibrates the same model to two tests of the car (56 and
-64 km/h, ``embedded:demo64``; ``fit2.json``, ``prediction2.csv``) and shows
+one), computes its pulse metrics, calibrates crashlpm's default model
+(``front-structure`` with the fit defaults ``crashlpm fit`` gives it) to
+its vehicle channel, predicts 40 to 72 km/h and writes ``fit.json``,
+``metrics.json``, ``prediction.csv`` and ``report.html`` into ``DIR``. It
+then calibrates the same model to two tests of the car (56 and 64 km/h,
+``embedded:demo64``; ``fit2.json``, ``prediction2.csv``; from two tests the
+fit defaults add a viscous term to the rate law) and shows
 for both fits the prediction, its band (the fit's ensemble widened by the
 model-form allowance) and the
 generating model's own value, so that a new user sees how far a
@@ -35,11 +37,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis import analyze_channel
-    from ..calibrate.session import fit_test
+    from ..calibrate import session
+    from ..calibrate.defaults import DEFAULT_MODEL
     from ..errors import InputError
     from ..io import DEMO_PATH, open_test, write_json_atomic, write_text_atomic
     from ..io.embedded import DEMO64_PATH, demo_truth
-    from ..models import get_model
     from ..predict import csv_text, predict
     from ..report.fit_report import build_fit_report
     from .common import format_table, print_json
@@ -50,13 +52,14 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--out {out}: exists and is not a folder")
     test = open_test(DEMO_PATH)
     channels = [analyze_channel(test, c.number) for c in test.channels]
-    model = get_model("kelvin-piecewise", unloading="plastic")
-    # one other seed beside the profile keeps the demo quick
-    fit = fit_test(DEMO_PATH, model, channel=1, seed=args.seed, ensemble={"seeds": 1})
+    # the default model by name: the fit defaults of one and of two tests, as `crashlpm
+    # fit` gives them; one other seed beside the profile keeps the demo quick
+    fit = session.calibrate(DEMO_PATH, DEFAULT_MODEL, channel=1, seed=args.seed,
+                            ensemble={"seeds": 1})
     fit_dict = fit.to_dict()
     pred = predict(fit_dict, speeds_kmh=list(DEMO_SPEEDS_KMH))
-    fit2 = fit_test([DEMO_PATH, DEMO64_PATH], model, channel=1, seed=args.seed,
-                    ensemble={"seeds": 1})
+    fit2 = session.calibrate([DEMO_PATH, DEMO64_PATH], DEFAULT_MODEL, channel=1,
+                             seed=args.seed, ensemble={"seeds": 1})
     pred2 = predict(fit2, speeds_kmh=list(DEMO_SPEEDS_KMH))
     truth = {r["speed_kmh"]: r for r in demo_truth()["rows"]}
     report = build_fit_report(fit_dict, speeds_kmh=DEMO_SPEEDS_KMH, source=str(out / "fit.json"))
@@ -80,8 +83,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     mt, mm = fit.metrics_test, fit.metrics_model
     print(test.title)
-    print(f"fit: {fit.model} with plastic unloading, {fit.optimizer}, cost {fit.cost:.4g}, "
-          f"{fit.nfev} evaluations in {fit.elapsed_s:.2f} s")
+    print(f"fit: {fit.model} ({_options_text(fit.model_options)}), {fit.optimizer}, "
+          f"cost {fit.cost:.4g}, {fit.nfev} evaluations in {fit.elapsed_s:.2f} s")
+    print(f"     two tests: {fit2.model} ({_options_text(fit2.model_options)}), "
+          f"cost {fit2.cost:.4g}")
     print(f"     Cm test {mt['max_crush_m']:.4f} m, model {mm.get('max_crush_m', float('nan')):.4f} m; "
           f"rebound test {mt['rebound_velocity_mps']:.2f} m/s, model "
           f"{mm.get('rebound_velocity_mps', float('nan')):.2f} m/s")
@@ -105,6 +110,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"two tests, warning: {w}")
     print(f"report written to {path} ({elapsed:.1f} s)")
     return 0
+
+
+def _options_text(options) -> str:
+    return ", ".join(f"{k} {v}" for k, v in options.items() if k != "contact")
 
 
 def _with_band(row) -> str:
