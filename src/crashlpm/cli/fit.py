@@ -141,8 +141,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "kelvin-piecewise, occupant, two-vehicle, double-smd or body-engine "
                    "(occupant fits variant=front with a fitted slack and double-smd "
                    "unloading=plastic unless --option/--unloading shape them; "
-                   "front-structure unloading_curve=bilinear unless "
-                   "--option unloading_curve= names one)")
+                   "front-structure unloading_curve=bilinear, and from several tests "
+                   "rate=cowper-symonds+viscous, each unless --option names it)")
     add_model_flags(p)
     p.add_argument("--optimizer", default=DEFAULT_OPTIMIZER, metavar="NAME",
                    help=f"ga, de, cmaes, pso, lsq, slsqp, ip or GLOBAL+LOCAL "
