@@ -10,7 +10,9 @@ every node and the unloading stiffness. With the 64 km/h record cut at its
 maximum crush, that test is blind to the unloading stiffness in turn: neither
 test alone identifies the structure, the pair does (measured: the 40 km/h fit
 alone ends with f4 at 0.25 of its value, the cut 64 km/h fit with ku at 1.09,
-both at costs below 1e-12; the pair recovers both).
+both at costs below 1e-12; the pair recovers both). The same holds of the
+rate law: one test cannot tell a viscous force from a rate factor on the
+crush force, tests at two speeds can.
 """
 
 from __future__ import annotations
@@ -94,3 +96,33 @@ def test_two_tests_each_blind_to_a_different_parameter_identify_both():
     two = calibrate_tests([low, high], model, seed=0, fixed=FIXED, ensemble=False)
     for name in ("f0", "f1", "f2", "f3", "f4", "ku"):
         assert two.parameters[name] == pytest.approx(TRUE[name], rel=0.03), name
+
+
+RATE_TRUE = {"f0": 1.5e5, "f1": 1.9e5, "f2": 2.2e5, "f3": 2.8e5, "f4": 4.0e5, "x4": 0.75,
+             "ku": 5.0e6, "rate_c": 60.0, "rate_p": 3.0, "c": 6.0e3}
+
+
+@pytest.mark.slow
+def test_two_speeds_tell_a_viscous_force_from_a_rate_factor():
+    """The rate law ``Fs(x) (1 + (v/C)^(1/p)) + c v``: one test at 56 km/h is drawn
+    nearly as well with no viscous term as with twice the true one (the table and
+    ``C`` take what ``c`` leaves); tests at 40 and 64 km/h recover ``c`` and ``C``,
+    and cost a hundred times more with either wrong ``c``."""
+    model = get_model("front-structure", segments=4, rate="cowper-symonds+viscous")
+
+    def test(v_kmh):
+        r = model.simulate(RATE_TRUE, time=T, mass_kg=M, speed_mps=v_kmh / 3.6)
+        return TestPulses(pulses=(Kinematics(t=T, a=r.a, v=r.v, x=r.x),), mass_kg=M,
+                          speed_mps=v_kmh / 3.6)
+
+    fixed = {"x4": RATE_TRUE["x4"], "rate_p": RATE_TRUE["rate_p"]}
+    low, mid, high = test(40.0), test(56.0), test(64.0)
+    two = calibrate_tests([low, high], model, seed=0, fixed=fixed, ensemble=False)
+    for name in ("c", "rate_c", "ku", "f0", "f3"):
+        assert two.parameters[name] == pytest.approx(RATE_TRUE[name], rel=0.02), name
+    for c in (0.0, 2.0 * RATE_TRUE["c"]):
+        one = calibrate_tests([mid], model, seed=0, fixed=dict(fixed, c=c), ensemble=False)
+        pair = calibrate_tests([low, high], model, seed=0, fixed=dict(fixed, c=c),
+                               ensemble=False)
+        assert one.cost < 1e-4, c
+        assert pair.cost > 1e-3 > 100.0 * two.cost, c

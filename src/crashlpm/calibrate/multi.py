@@ -44,6 +44,8 @@ __all__ = ["MultiProblem", "calibrate_tests", "TestPulses"]
 class TestPulses:
     """One test as calibration takes it: its conditioned kinematics and conditions."""
 
+    __test__ = False   # a crash test, not a pytest class
+
     pulses: tuple[Kinematics, ...]
     mass_kg: float
     speed_mps: float
