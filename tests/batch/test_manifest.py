@@ -148,3 +148,30 @@ def test_the_example_manifest_reads(tmp_path):
     kinds = [t.kind for t in m.tasks]
     assert kinds == ["fit"] * 3 + ["predict"] * 3 + ["study"]
     assert m.studies[0].n_points == 77 and m.studies[0].plot.parent == path.parent
+
+
+@pytest.mark.parametrize(("entry", "argv"), [
+    ({"model": "front-structure", "path": "a.csv"}, ["a.csv"]),
+    ({"model": "front-structure", "path": ["a.csv", "b.csv"]}, ["a.csv", "b.csv"]),
+    ({"model": "front-structure", "path": ["a.csv", "b.csv"],
+      "options": {"rate": "viscous"}}, ["a.csv", "b.csv", "--option", "rate=viscous"]),
+    ({"model": "occupant", "path": "a.csv"}, ["a.csv"]),
+    ({"model": "double-smd", "path": "a.csv", "unloading": "none"},
+     ["a.csv", "--unloading", "none"]),
+])
+def test_an_entry_fits_the_model_the_fit_command_fits(entry, argv):
+    """The same keys, the same model: the fit defaults of the model and of its number
+    of tests (both rate terms from several tests for the front structure)."""
+    import argparse
+
+    from crashlpm.batch.manifest import model_of
+    from crashlpm.cli import fit as fit_cli
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    fit_cli.add_parser(sub)
+    args = sub.choices["fit"].parse_args([*argv, "--model", entry["model"], "--out", "f.json"])
+    assert model_of(entry) == fit_cli.model_from_args(args)
+    if entry["model"] == "front-structure" and "options" not in entry:
+        several = isinstance(entry["path"], list)
+        assert model_of(entry).rate == ("cowper-symonds+viscous" if several
+                                        else "cowper-symonds")

@@ -323,8 +323,9 @@ def _check_model(cfg: dict, fail) -> None:
 
 
 def model_of(cfg: Mapping[str, Any]):
-    """The model of a fit entry (``model``, ``breakpoints``, ``unloading``, ...)."""
-    from ..models import get_model
+    """The model of a fit entry (``model``, ``breakpoints``, ``unloading``, ...), with
+    the fit defaults ``crashlpm fit`` gives it for the entry's number of tests."""
+    from ..models import fit_default_options, get_model
 
     options = dict(cfg.get("options", {}))
     if "breakpoints" in cfg:
@@ -333,7 +334,10 @@ def model_of(cfg: Mapping[str, Any]):
         options["unloading"] = None if cfg["unloading"] == "none" else cfg["unloading"]
     if "barrier_contact" in cfg:
         options["contact"] = cfg["barrier_contact"]
-    return get_model(cfg.get("model", "kelvin-piecewise"), **options)
+    name = cfg.get("model", "kelvin-piecewise")
+    path = cfg.get("path")
+    tests = len(path) if isinstance(path, list) else 1
+    return get_model(name, **{**fit_default_options(name, options, tests=tests), **options})
 
 
 def _study(e: dict, label: str, base: Path, fit_cfg: dict, tasks: list, fail):
