@@ -14,19 +14,11 @@ import math
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from test_models_unloading import DT, V0, M, _table
 
 from crashlpm.models import get_model, model_for_parameters
 
-M, V0 = 1600.0, 15.6
-DT = 1.0e-5
 BOTH = "cowper-symonds+viscous"
-
-
-def _table(model, forces, x_end, ku, **extra):
-    n = model.segments
-    p = {f"f{i}": float(f) for i, f in enumerate(forces)}
-    p.update({f"x{n}": x_end, "ku": ku, **extra})
-    return p
 
 
 def test_the_combined_law_declares_both_parameter_sets_and_round_trips():
