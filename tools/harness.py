@@ -295,7 +295,8 @@ def compare(rows: list[dict], truths: dict) -> list[dict]:
     ``inside`` and ``width`` (the band's ``high - low``) are None where the
     row has no band for that metric; ``inside_ensemble`` and
     ``width_ensemble`` the same of the ensemble's range alone
-    (``band_ensemble``, before the model-form allowance), where the row has it.
+    (``band_ensemble``, before the model-form allowance), and
+    ``ensemble_range`` that range, where the row has it.
     """
     out = []
     for row in rows:
@@ -318,6 +319,7 @@ def compare(rows: list[dict], truths: dict) -> list[dict]:
             if e is not None and None not in e:
                 item[key]["inside_ensemble"] = bool(float(e[0]) <= ref <= float(e[1]))
                 item[key]["width_ensemble"] = float(e[1]) - float(e[0])
+                item[key]["ensemble_range"] = [float(e[0]), float(e[1])]
         out.append(item)
     return out
 
