@@ -107,6 +107,17 @@ def pin() -> int | None:
         return None
 
 
+def emit(report: dict, out: str | None, *, indent: int = 2) -> None:
+    """Print ``report`` as JSON (numpy values converted, NaN as null) and, with
+    ``out``, write it there atomically."""
+    from crashlpm.io.atomic import dumps_json, write_text_atomic
+
+    text = dumps_json(report, indent=indent)
+    print(text)
+    if out:
+        write_text_atomic(out, text + "\n")
+
+
 def _cpu_name() -> str:
     with contextlib.suppress(OSError):
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -544,8 +555,6 @@ def main(argv=None) -> int:
                     help="add one occupant (demo) and one two-vehicle (v07292) fit")
     ap.add_argument("--out", help="also write the JSON to this file")
     args = ap.parse_args(argv)
-    from crashlpm.io.atomic import dumps_json, write_text_atomic
-
     seeds = range(1 if args.quick else max(1, args.seeds))
     cpu = pin()
     report = {"machine": machine(cpu)}
@@ -615,10 +624,7 @@ def main(argv=None) -> int:
     load = os.getloadavg() if hasattr(os, "getloadavg") else None
     report["machine"]["loadavg_end"] = None if load is None else [round(x, 2) for x in load]
     report["wall_s"] = round(time.perf_counter() - t_start, 2)
-    text = dumps_json(report)
-    print(text)
-    if args.out:
-        write_text_atomic(args.out, text + "\n")
+    emit(report, args.out)
     return 0
 
 

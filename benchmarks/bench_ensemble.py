@@ -21,7 +21,6 @@ time grows with the load (``load_average``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import sys
@@ -79,7 +78,7 @@ def main(argv=None) -> int:
     from crashlpm.calibrate import DEFAULT_MODEL, DEFAULT_OPTIMIZER
 
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from bench_calibrate import pin
+    from bench_calibrate import emit, pin
 
     cpu = pin()
     model = args.model or DEFAULT_MODEL
@@ -103,10 +102,7 @@ def main(argv=None) -> int:
               + " s; wall " + ", ".join(f"{r['wall_s']:.2f}" for r in rows) + " s",
               file=sys.stderr, flush=True)
     out["load_average_end"] = list(os.getloadavg())
-    text = json.dumps(out, indent=2)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    emit(out, args.out, indent=2)
     return 0
 
 

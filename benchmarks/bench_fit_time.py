@@ -42,7 +42,6 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import cProfile  # noqa: E402
 import io  # noqa: E402
-import json  # noqa: E402
 import pstats  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
@@ -127,7 +126,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", help="also write the JSON to this file")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from bench_calibrate import pin
+    from bench_calibrate import emit, pin
 
     cpu = pin()
     t_import, c_import = time.perf_counter(), time.process_time()
@@ -158,10 +157,7 @@ def main(argv=None) -> int:
     if args.profile:
         report["profile"] = {"case": args.profile, "text": profile(cases()[args.profile])}
     report["load_average_end"] = list(os.getloadavg())
-    text = json.dumps(report, indent=1)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text + "\n")
+    emit(report, args.out, indent=1)
     return 0
 
 
