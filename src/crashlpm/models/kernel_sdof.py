@@ -301,11 +301,10 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
                         # the viscous term: everywhere for the secant form (1); for a
                         # tabulated force (>= 2), with the rate factor, on the loading
                         # curve only (the unloading curve is rate-free)
-                        cv = max(c, 0.0) * VS[j]
+                        vd = VS[j] if plastic == 1 else (max(VS[j], 0.0) if xx >= xm else 0.0)
                         if xx >= xm:
                             vr = max(VS[j], 0.0) * rinv[j]
                             fs = fl * (1.0 + vr ** pinv[j]) if plastic >= 2 else fl
-                            cv = max(c, 0.0) * max(VS[j], 0.0) if plastic >= 2 else cv
                         elif plastic <= 2 or shape[j] == 1.0:
                             fs = max(fm + ku * (xx - xm), 0.0)
                         elif plastic == 3:
@@ -320,9 +319,7 @@ def sdof_kernel(par, cfg, ref, wts, out, terms, track):
                             b = tail[j]
                             dx = xx - xm
                             fs = max(fm + ku * dx, b * (ku * dx + q * fm) / (q - 1.0 + b), 0.0)
-                        if xx < xm and plastic >= 2:
-                            cv = 0.0
-                        f = fs + cv
+                        f = fs + max(c, 0.0) * vd
                         F[j] = max(f, floor) if inside else 0.0
                 # -- update ----------------------------------------------------------
                 if i == 0 or scheme == EULER or (scheme == RK4 and st == 3):
