@@ -52,7 +52,12 @@ def test_every_band_holds_the_central_value_and_the_ensembles_range():
             elo, ehi = r.band_ensemble[key]
             assert lo <= elo <= c <= ehi <= hi, key
             a = r.band_allowance[key]
-            assert lo == pytest.approx(elo - a) and hi == pytest.approx(ehi + a)
+            # the allowance alone inside the tested crush; beyond it the band may be wider
+            # (the continuations beyond the tested crush), and never outside the domain
+            if r.envelope == "inside" and key not in r.band_clipped:
+                assert lo == pytest.approx(elo - a) and hi == pytest.approx(ehi + a)
+            elif key not in r.band_clipped:
+                assert lo <= elo - a + 1e-12 and hi >= ehi + a - 1e-12
 
 
 def test_allowance_at_the_test_is_the_fits_miss_plus_the_tests_accuracy():
@@ -110,7 +115,7 @@ def test_a_models_coefficient_is_its_own_and_unvalidated_models_take_the_largest
 
 
 def test_json_keeps_band_and_adds_the_ensemble_range_and_the_allowance():
-    row = _fit(0.62).predict(speeds_kmh=[72.0]).to_dict()["rows"][0]
+    row = _fit(0.62).predict(speeds_kmh=[48.0]).to_dict()["rows"][0]
     assert set(row["band"]) == set(METRIC_KEYS)
     lo, hi = row["band"]["max_crush_m"]
     elo, ehi = row["band_ensemble"]["max_crush_m"]
@@ -123,9 +128,9 @@ def test_a_hand_written_ensemble_without_a_test_keeps_its_own_range():
         "model": "kelvin-linear", "parameters": {"k": 1.0e6, "c": 0.0}, "mass_kg": M,
         "speed_kmh": 56.0,
         "ensemble": [{"parameters": {"k": 0.9e6, "c": 0.0}, "cost": 1.0, "origin": "hand"}]})
-    r = fit.predict(speeds_kmh=[72.0]).rows[0]
+    r = fit.predict(speeds_kmh=[48.0]).rows[0]
     assert r.band == r.band_ensemble and r.band_allowance is None
-    assert "band_allowance" not in fit.predict(speeds_kmh=[72.0]).to_dict()["rows"][0]
+    assert "band_allowance" not in fit.predict(speeds_kmh=[48.0]).to_dict()["rows"][0]
 
 
 def test_a_fit_whose_ensemble_is_its_best_alone_still_has_the_allowance():

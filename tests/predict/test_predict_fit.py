@@ -64,12 +64,12 @@ def test_rows_beyond_the_calibration_warn_and_say_which_line(demo_fit):
     assert low.warnings == ("speed 40 km/h is outside the calibrated range "
                             "(54.32-57.68 km/h)",)
     high = by[(1500.0, 72.0)]
-    assert high.extrapolated == ("x3", "v3")
+    assert high.extrapolated == ("x3", "v3", "crush")
     assert any("beyond v3 = 15.56 m/s (the calibrated v0)" in w for w in high.warnings)
     heavy = by[(1800.0, 56.0)]
     assert any("mass 1800 kg is outside the calibrated range (1455-1545 kg)" == w
                for w in heavy.warnings)
-    assert heavy.extrapolated == ("x3",)           # heavier: more crush, same speed
+    assert heavy.extrapolated == ("x3", "crush")   # heavier: more crush, same speed
     # one line per kind of warning, naming every row it concerns
     assert ("40 km/h at 1500 kg; 72 km/h at 1500 kg; 40 km/h at 1800 kg; 72 km/h at 1800 kg: "
             "speed outside the calibrated range (54.32-57.68 km/h)") in p.warnings

@@ -58,7 +58,7 @@ def test_occupant_piecewise_rules_and_warnings_cover_the_restraint():
         ("", "damping"), ("r", "damping")}
     # at 80 km/h both elements run beyond both their line ends
     for p in (lin, flo):
-        assert p.rows[0].extrapolated == ("x2", "v2", "rx2", "rv2")
+        assert p.rows[0].extrapolated == ("x2", "v2", "rx2", "rv2", "crush")
     # the seed's rule takes both falling damping lines below zero; linear-floor none
     guards = [w for w in lin.rows[0].warnings if w.startswith("guard:")]
     assert lin.rows[0].flags["unphysical"] and len(guards) == 2

@@ -40,12 +40,15 @@ class PredictionRow:
     flags : dict
         ``diverged``, ``nonfinite``, ``unphysical`` (the engine's guards),
         ``outside_range`` (speed or mass other than calibrated),
-        ``extrapolated`` (a piecewise line ran beyond its end) and
+        ``extrapolated`` (a piecewise line ran beyond its end, or a front
+        beyond the largest crush of the calibration tests) and
         ``implausible`` (a run that did not diverge but gave back more than a
         passive structure can: see
         :func:`crashlpm.predict.guards.plausibility_warnings`).
     extrapolated : tuple of str
-        End parameters beyond which the run went (``x3``, ``v3``, ...).
+        End parameters beyond which the run went (``x3``, ``v3``, ...), and
+        ``crush`` where a front went beyond the largest crush of the
+        calibration tests.
     warnings : tuple of str
         Plain-language warnings of this row (no row label).
     metrics2 : dict or None
@@ -63,6 +66,19 @@ class PredictionRow:
         ``{metric key: half-width}``: the model-form allowance added on each
         side (see :mod:`crashlpm.predict.allowance`), where the fit records
         its calibration tests.
+    envelope : str
+        ``"inside"`` or ``"outside"`` the largest crush the calibration
+        tests reached, each front its own (``"outside"`` for a run that
+        diverged: its crush ran past any test's);
+        :mod:`crashlpm.predict.envelope`.
+    envelope_terms : dict or None
+        ``{front: EnvelopeTerm}``: each tested front's crush against its
+        tested crush, and the continuations beyond it.
+    band_envelope : dict or None
+        ``{metric key: (low, high)}`` of the stiffest and softest
+        continuations beyond the tested crush, where the row is outside.
+    band_clipped : tuple of str
+        Metric keys whose band was clipped to the metric's physical domain.
     """
 
     speed_kmh: float
@@ -81,6 +97,10 @@ class PredictionRow:
     band: dict | None = None
     band_ensemble: dict | None = None
     band_allowance: dict | None = None
+    envelope: str = "inside"
+    envelope_terms: dict | None = None
+    band_envelope: dict | None = None
+    band_clipped: tuple[str, ...] = ()
 
     @property
     def label(self) -> str:
@@ -103,6 +123,12 @@ class PredictionRow:
         out["calibration_point"] = self.calibration_point
         out["flags"] = dict(self.flags)
         out["extrapolated"] = list(self.extrapolated)
+        out["envelope"] = self.envelope
+        if self.envelope_terms:
+            out["envelope_fronts"] = {
+                k: {"tested_crush_m": e.tested_m, "crush_m": e.crush_m,
+                    "beyond_m": e.beyond_m, "outside": e.outside}
+                for k, e in self.envelope_terms.items()}
         out["warnings"] = list(self.warnings)
         if self.metrics2 is not None:
             out["metrics2"] = {k: self.metrics2.get(k, math.nan) for k in METRIC_KEYS}
@@ -112,6 +138,10 @@ class PredictionRow:
             out["band_ensemble"] = {k: list(v) for k, v in self.band_ensemble.items()}
         if self.band_allowance is not None:
             out["band_allowance"] = dict(self.band_allowance)
+        if self.band_envelope is not None:
+            out["band_envelope"] = {k: list(v) for k, v in self.band_envelope.items()}
+        if self.band is not None:
+            out["band_clipped"] = list(self.band_clipped)
         return out
 
 

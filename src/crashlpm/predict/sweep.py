@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError, InputError
+from .envelope import envelope_findings, envelope_term, tested_crush
 from .fitfile import load_fit
 from .guards import (
     Finding,
@@ -143,7 +144,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             mass2_kg: float | None = None,
             duration_s: float | None = None, scheme: str | None = None,
             dt_s: float | None = None, crush_limit_m: float | None = None,
-            band: bool = True) -> Prediction:
+            band: bool = True, tested_crush_m=None) -> Prediction:
     """Run a calibrated model at other speeds and masses.
 
     Parameters
@@ -179,6 +180,10 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         Run the fit's ensemble too (when it has one) and give every row a
         ``band``, ``{metric key: (low, high)}`` over the ensemble (see
         :mod:`crashlpm.predict.band`).
+    tested_crush_m : mapping, optional
+        ``{front: m}``, the largest crush of the calibration tests that the
+        rows' ``envelope`` compares with (default: the fit's own,
+        :func:`crashlpm.predict.envelope.tested_crush`).
 
     Returns
     -------
@@ -232,6 +237,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
                               f"{fi.metrics_model.get('time_of_max_crush_s')!r} s sets the run "
                               f"length: {exc}", path=fi.source) from None
     limit = DEFAULT_CRUSH_LIMIT if crush_limit_m is None else crush_limit_m
+    tested = dict(tested_crush(fi) if tested_crush_m is None else tested_crush_m)
 
     ends = line_ends(model, fi.parameters)
     engine, ep, erule = engine_setup(model, fi.parameters, rule)
@@ -257,6 +263,17 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         v_other = (v2 or 0.0) if getattr(model, "second_speed", False) else 0.0
         closing = (v + v_other) / 3.6
         metrics, metrics2, more, extrap, t_max = _run_checks(run, res, closing)
+        terms = {} if (res.diverged or res.nonfinite) else envelope_term(
+            model, res, tested, params=fi.parameters)
+        beyond = envelope_findings(terms)
+        more = more + [Finding(f"envelope:{front}", text,
+                               ("crush" if front == "front" else f"{front} crush")
+                               + " up to {top} cm beyond the largest crush of the calibration "
+                               "tests: outside the tested envelope, the structure there is "
+                               "unknown", 100 * d) for front, text, d in beyond]
+        outside_env = bool(beyond) or bool(res.diverged or res.nonfinite)
+        if beyond:
+            extrap = [*extrap, "crush"]
         warn = warn + more
         flags = {"diverged": bool(res.diverged), "nonfinite": bool(res.nonfinite),
                  "unphysical": bool(res.unphysical), "outside_range": outside,
@@ -269,6 +286,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             asi_class=metrics.get("asi_class"), model_crush_m=float(batch.max_crush_m[j]),
             model_crush_time_s=t_max, flags=flags, extrapolated=tuple(extrap),
             warnings=tuple(f.text for f in warn), metrics2=metrics2,
+            envelope="outside" if outside_env else "inside", envelope_terms=terms or None,
             calibration_point=(abs(v - cal_v) <= 1e-3 * cal_v and abs(m - cal_m) <= 1e-3 * cal_m))
         rows.append(row)
         found.append((f"{v:g}" if one_mass else f"{v:g} km/h at {m:g} kg", warn))
@@ -295,5 +313,5 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         out = with_band(out, fi, grid, dict(
             extrapolation=rule, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
             mass2_kg=mass2_kg, duration_s=duration, scheme=scheme, dt_s=dt,
-            crush_limit_m=crush_limit_m))
+            crush_limit_m=crush_limit_m, tested_crush_m=tested))
     return out

@@ -68,8 +68,8 @@ def parse_list(text: str, *, name: str) -> list[float]:
 
 
 def row_marks(row) -> str:
-    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end,
-    ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
+    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end
+    (``ext:crush``: beyond the tested crush), ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
     ``NaN``."""
     f = row.flags
     marks = []
@@ -119,6 +119,10 @@ def table_legend(prediction) -> list[str]:
 
 
 def _ext_meaning(prediction, name: str) -> str:
+    if name == "crush":
+        return ("crush beyond the largest crush of the calibration tests: outside the tested "
+                "envelope, where the structure is unknown (the band holds its stiffest and "
+                "softest continuations)")
     for e in prediction.line_ends:
         if e.end_name == name:
             qty = "crush" if e.line == "stiffness" else "speed"
