@@ -285,6 +285,42 @@ def kappa_scan(fit: dict, speeds_kmh, kappas, truths: dict) -> dict:
     return out
 
 
+def band_scan(fit: dict, speeds_kmh, rules: dict, truths: dict) -> dict:
+    """The band of every compared metric at each speed under each of ``rules``
+    (``{label: crashlpm.predict.band.BandRule}``) on the same fit, without fitting
+    again: ``{label: [{"speed_kmh", <metric>: {"inside", "width", "low", "high"}}, ...]}``
+    (a metric without a band: None)."""
+    from crashlpm.calibrate import Fit
+    from crashlpm.predict import predict
+    from crashlpm.predict.band import with_band
+
+    fi = Fit.from_dict(fit)
+    speeds = [float(v) for v in speeds_kmh]
+    base = predict(fi, speeds_kmh=speeds, band=False)
+    grid = [(fi.mass_kg, v) for v in speeds]
+    opts = {"extrapolation": base.extrapolation, "duration_s": base.duration_s,
+            "scheme": base.scheme, "dt_s": base.dt_s}
+    out = {}
+    for label, rule in rules.items():
+        p = with_band(base, fi, grid, opts, rule=rule) if fi.ensemble else base
+        rows = []
+        for r in p.rows:
+            item = {"speed_kmh": r.speed_kmh, "envelope": r.envelope,
+                    "clipped": list(r.band_clipped)}
+            truth = truths[float(r.speed_kmh)]
+            for key in COMPARED:
+                lo_hi = (r.band or {}).get(key)
+                if key not in truth or lo_hi is None or None in lo_hi:
+                    item[key] = None
+                    continue
+                lo, hi = float(lo_hi[0]), float(lo_hi[1])
+                item[key] = {"inside": bool(lo <= float(truth[key]) <= hi),
+                             "width": hi - lo, "low": lo, "high": hi}
+            rows.append(item)
+        out[label] = rows
+    return out
+
+
 def _num(x) -> float:
     return float("nan") if x is None else float(x)
 
@@ -353,6 +389,10 @@ def evaluate(task: dict) -> dict:
     if task.get("kappas") and task.get("backend", "api") == "api":
         extra["kappa_scan"] = kappa_scan(fit, SPEEDS_KMH, task["kappas"],
                                          {float(k): v for k, v in task["truths"].items()})
+    if task.get("keep_fit"):  # the fit itself, to recompute its bands under other rules
+        extra["fit"] = {k: v for k, v in fit.items() if k not in ("test_pulse", "history")}
+        ens = fit.get("ensemble_rule") or {}
+        extra["forms_elapsed_s"] = ens.get("forms_elapsed_s")
     return {**base, **extra, "status": "ok", "cost": None if cost is None else float(cost),
             "elapsed_s": time.perf_counter() - start,
             # CPU of this process (the API backend; the CLI's fit runs in a child)

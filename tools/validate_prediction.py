@@ -216,6 +216,9 @@ def parse_args(argv):
                    help="append every result to this file as it finishes (one JSON a line); "
                    "runs already in it are read back, not rerun")
     p.add_argument("--work", default=None, help="directory for the test files (default: temp)")
+    p.add_argument("--keep-fits", action="store_true",
+                   help="keep each fit in its result (without its pulse), so that "
+                   "validation_summary.py --rules can recompute its bands without fitting again")
     p.add_argument("--kappas", type=lambda s: [float(x) for x in _list(s)], default=None,
                    help="comma list of form coefficients of the band's allowance to scan "
                    "on every fit (results' kappa_scan; validation_summary.py tabulates it)")
@@ -246,6 +249,7 @@ def run(args) -> tuple[str, list[dict]]:
         truths, files = prepare(args.refs, args.seeds, needed, work, clean=args.clean)
         tasks = [{"ref": r, "model": m, "config": c, "seed": s, "settings": args.settings,
                   "backend": args.backend, "truths": truths[r], "kappas": args.kappas,
+                  "keep_fit": args.keep_fits,
                   "tests": [files[(r, v, s)] for v in CONFIGS[c]]}
                  for c in args.configs for m in args.models for r in args.refs
                  for s in args.seeds]

@@ -31,7 +31,7 @@ def test_family_has_disjoint_choose_and_holdout_subsets_covering_every_reference
 
 def test_family_differs_in_structure_rate_law_engine_and_mass():
     fam = references.BARRIER
-    assert {r.structure.rate for r in fam} == {"none", "viscous", "cowper-symonds"}
+    assert {r.structure.rate for r in fam} == {"none", "viscous", "cowper-symonds", "johnson-cook"}
     fractions = [r.engine.mass_fraction for r in fam if r.engine]
     assert len(fractions) >= 3 and min(fractions) >= 0.15 and max(fractions) <= 0.30
     assert len({r.engine.element.gap_m for r in fam if r.engine}) >= 3
@@ -161,6 +161,14 @@ def test_measured_test_conditioned_by_crashlpm_keeps_cm_and_asi_of_the_truth(run
         assert opts["static_crush_m"] == run.truth["permanent_crush_m"]
         test = open_test(path, unit="g", mass_kg=opts["mass_kg"], speed_kmh=56.0)
         m = analyze_channel(test, 1, filter="cfc60").metrics
+        if ref.sensor.floor_hz > 0:
+            # a floor mode inside the filter's band is not removed: the measured crush
+            # differs by about the peak acceleration over the floor's omega^2
+            w = 2 * np.pi * ref.sensor.floor_hz
+            bias = float(np.max(np.abs(run.a_body))) / w ** 2
+            err = abs(m.max_crush_m - run.truth["max_crush_m"])
+            assert 1e-3 < err < 2 * bias, name
+            continue
         assert m.max_crush_m == pytest.approx(run.truth["max_crush_m"], abs=3e-3), name
         assert m.asi == pytest.approx(run.truth["asi"], abs=0.02), name
 
@@ -173,3 +181,26 @@ def test_truth_at_another_mass_scales_both_body_and_engine(runs56):
     assert heavy.truth["max_crush_m"] > runs56["engine-early"].truth["max_crush_m"] + 0.05
     e = heavy.truth["energy"]
     assert e["kinetic_initial_j"] == pytest.approx(0.5 * 2000.0 * (56 / 3.6) ** 2)
+
+
+def test_unmodelled_ingredients_act_as_described(runs56):
+    """Each reference built from an ingredient crashlpm lacks shows it at 56 km/h."""
+    hc = references.get("honeycomb").structure
+    assert hc.static(0.80) > 5.0 * hc.static(0.30)          # densification beyond 64 km/h
+    assert hc.static(0.55) < 1.2 * hc.static(0.30)          # a plateau below it
+    jc = references.get("johnson-cook").structure
+    f, fs = jc.forces(0.3, 20.0, 0.3)
+    assert f / fs == pytest.approx(1.0 + 0.12 * np.log(20.0 / 0.5))
+    assert jc.forces(0.3, 0.2, 0.3)[0] == jc.forces(0.3, 0.2, 0.3)[1]  # no rate below e0 L
+    bw = references.get("bouc-wen")
+    t = runs56["bouc-wen"].truth
+    assert 0.0 < t["permanent_crush_m"] < t["max_crush_m"] and t["rebound_velocity_mps"] < 0
+    # the Bouc-Wen force saturates at its plateau plus the hardening
+    x = np.linspace(0.0, 0.5, 2001)
+    z = np.zeros_like(x)
+    for i in range(1, x.size):  # quasi-static loading: dz/dx = 1 - |z|^n (beta + gamma)
+        z[i] = z[i - 1] + (x[i] - x[i - 1]) * bw.front.z_rate(1.0, z[i - 1])
+    assert bw.front.force(0.5, z[-1]) == pytest.approx(
+        bw.front.plateau_n() + bw.front.alpha * bw.front.k_n_per_m * 0.5, rel=1e-3)
+    assert runs56["engine-mounts"].truth["mounts_bottomed"]
+    assert not runs56["engine-late"].truth["mounts_bottomed"]

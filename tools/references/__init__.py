@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from .barrier import BarrierReference, BarrierRun, Engine
 from .elements import Crushable
-from .family import BARRIER, CHOOSE, HOLDOUT
+from .family import BARRIER, CHOOSE, HOLDOUT, UNMODELLED
+from .hysteretic import BoucWen, HystereticReference
 from .sensor import Sensor
 from .v2v import V2V, V2V_MASS_RATIOS, V2V_SPEEDS_KMH, VehicleToVehicle
 
-__all__ = ["BARRIER", "CHOOSE", "HOLDOUT", "BarrierReference", "BarrierRun", "Crushable",
-           "Engine", "Sensor", "V2V", "V2V_MASS_RATIOS", "V2V_SPEEDS_KMH",
+__all__ = ["BARRIER", "CHOOSE", "HOLDOUT", "UNMODELLED", "BarrierReference", "BarrierRun",
+           "BoucWen", "Crushable", "Engine", "HystereticReference", "Sensor", "V2V", "V2V_MASS_RATIOS", "V2V_SPEEDS_KMH",
            "VehicleToVehicle", "get", "names"]
 
 _BY_NAME = {r.name: r for r in BARRIER}

@@ -41,6 +41,22 @@ class Engine:
     element: Crushable
     mount_n_per_m: float = 5.0e5
     mount_n_s_per_m: float = 5.0e3
+    #: travel of the engine in its mounts before they bottom out (inf: never) and the
+    #: stiffness of the stop beyond it: an engine that strikes the barrier drives its
+    #: load through the bottomed mounts into the body
+    mount_stop_m: float = float("inf")
+    mount_stop_n_per_m: float = 0.0
+
+    def mount_spring(self, u: float) -> float:
+        """Elastic force of the mounts at relative travel ``u`` (engine minus body), N."""
+        over = abs(u) - self.mount_stop_m
+        stop = self.mount_stop_n_per_m * over * np.sign(u) if over > 0.0 else 0.0
+        return self.mount_n_per_m * u + stop
+
+    def mount_energy(self, u: float) -> float:
+        """Elastic energy of the mounts at relative travel ``u``, J."""
+        over = max(0.0, abs(u) - self.mount_stop_m)
+        return 0.5 * self.mount_n_per_m * u * u + 0.5 * self.mount_stop_n_per_m * over * over
 
 
 @dataclass(frozen=True)
@@ -101,7 +117,7 @@ class BarrierReference:
             el = eng.element
             fe, fes = el.forces(xe, ve, pe)
             dpe = ve if el.tracks(xe, ve, pe) else 0.0
-            fm = eng.mount_n_per_m * (xe - xb) + eng.mount_n_s_per_m * (ve - vb)
+            fm = eng.mount_spring(xe - xb) + eng.mount_n_s_per_m * (ve - vb)
             ab = (-fb + fm) / mb
             ae = (-fe - fm) / me
             d_rate += (fe - fes) * ve
@@ -160,7 +176,7 @@ class BarrierReference:
         returned = ke_end
         if eng is not None:
             absorbed += eng.element.static_work(float(y[2, -1]), pe_end)
-            returned += 0.5 * eng.mount_n_per_m * (y[2, -1] - y[0, -1]) ** 2
+            returned += eng.mount_energy(float(y[2, -1] - y[0, -1]))
         ev = sol.y_events[1]
         return {
             "max_crush_m": cm,
@@ -172,6 +188,8 @@ class BarrierReference:
             "structure_max_crush_m": pb_end,
             "engine_max_travel_m": pe_end,
             "engine_struck": bool(eng is not None and pe_end > eng.element.gap_m),
+            "mounts_bottomed": bool(eng is not None and np.max(np.abs(y[2] - y[0]))
+                                    > eng.mount_stop_m),
             "energy": {"kinetic_initial_j": ke0, "absorbed_j": absorbed,
                        "returned_j": returned, "barrier_work_j": float(y[8, -1]),
                        "rate_dissipation_j": float(y[6, -1]),

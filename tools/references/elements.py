@@ -15,7 +15,12 @@ Rate laws:
                       loading and unloading);
 ``"cowper-symonds"``  in loading only, the static force times
                       ``1 + (v / (L D))^(1/q)``, the Cowper-Symonds
-                      strain-rate factor with strain rate ``v / L``.
+                      strain-rate factor with strain rate ``v / L``;
+``"johnson-cook"``    in loading only, the static force times
+                      ``1 + C ln(max(1, v / (L e0)))``, the Johnson-Cook
+                      logarithmic rate term with strain rate ``v / L``
+                      and reference rate ``e0`` (a law of another form
+                      than any of crashlpm's).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-RATE_LAWS = ("none", "viscous", "cowper-symonds")
+RATE_LAWS = ("none", "viscous", "cowper-symonds", "johnson-cook")
 
 
 @dataclass(frozen=True)
@@ -47,7 +52,10 @@ class Crushable:
     damping_n_s_per_m : float
         ``c`` of the viscous law.
     cs_rate_per_s, cs_exponent, cs_length_m : float
-        ``D``, ``q`` and ``L`` of the Cowper-Symonds law.
+        ``D``, ``q`` and ``L`` of the Cowper-Symonds law (``L`` of the
+        Johnson-Cook law too).
+    jc_c, jc_rate_per_s : float
+        ``C`` and ``e0`` of the Johnson-Cook law.
     """
 
     crush_m: tuple[float, ...]
@@ -60,6 +68,8 @@ class Crushable:
     cs_rate_per_s: float = 40.0
     cs_exponent: float = 5.0
     cs_length_m: float = 0.5
+    jc_c: float = 0.0
+    jc_rate_per_s: float = 1.0
 
     def __post_init__(self) -> None:
         x = np.asarray(self.crush_m, dtype=float)
@@ -126,6 +136,9 @@ class Crushable:
             if self.rate == "cowper-symonds" and v > 0.0:
                 rate = v / (self.cs_length_m * self.cs_rate_per_s)
                 return fs * (1.0 + rate ** (1.0 / self.cs_exponent)), fs
+            if self.rate == "johnson-cook" and v > 0.0:
+                rate = v / (self.cs_length_m * self.jc_rate_per_s)
+                return fs * (1.0 + self.jc_c * np.log(max(1.0, rate))), fs
         else:
             fs = max(0.0, self.static(ep) - self.unload_n_per_m * (p - x))
         if self.rate == "viscous" and fs > 0.0:

@@ -6,12 +6,20 @@ or not at all, a loading curve that stiffens or softens beyond the crush
 of a 56 km/h test, masses from 1000 to 2500 kg, unloading from nearly
 elastic to steep, and its own sensor. ``CHOOSE`` is the subset on which
 defaults may be chosen; ``HOLDOUT`` is kept aside to check the choice.
+
+Five of them are built from ingredients crashlpm's models do not have
+(``UNMODELLED``): a honeycomb-like plateau with densification, a
+Johnson-Cook logarithmic rate law, a hysteretic Bouc-Wen front, an engine
+whose mounts bottom out when it strikes, and a sensor on a flexible floor.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from .barrier import BarrierReference, Engine
 from .elements import Crushable
+from .hysteretic import BoucWen, HystereticReference
 from .sensor import Sensor
 
 LINEAR_KELVIN = BarrierReference(
@@ -122,7 +130,93 @@ COMPACT_STIFFENING = BarrierReference(
     sensor=Sensor(noise_g=0.18, offset_g=0.01, mode_hz=200.0, mode_zeta=0.03),
 )
 
-BARRIER = (LINEAR_KELVIN, PLATEAU_SOFTENING, ENGINE_EARLY, RATE_STRONG, DEMO_LIKE,
-           ENGINE_LATE, SUV_PROGRESSIVE, COMPACT_STIFFENING)
-CHOOSE = ("linear-kelvin", "plateau-softening", "engine-early", "rate-strong", "demo-like")
-HOLDOUT = ("engine-late", "suv-progressive", "compact-stiffening")
+
+# -- ingredients crashlpm's models do not have ---------------------------------------
+
+
+def _honeycomb_curve(plateau_n: float, lock_m: float, *, ramp_m: float = 0.015,
+                     exponent: float = 6.0, top_m: float = 0.86, nodes: int = 44):
+    """Nodes of a honeycomb-like crush curve: a ramp to a plateau, then densification
+    ``plateau (1 - exp(-e / ramp) + (e / lock)^n / (1 - e / lock))`` toward lock-up."""
+    e = np.linspace(0.0, top_m, nodes)
+    f = plateau_n * (1.0 - np.exp(-e / ramp_m) + (e / lock_m) ** exponent / (1.0 - e / lock_m))
+    slope = float((f[-1] - f[-2]) / (e[-1] - e[-2]))
+    return tuple(float(x) for x in e), tuple(float(x) for x in f), slope
+
+
+_HC_X, _HC_F, _HC_SLOPE = _honeycomb_curve(260e3, 0.90)
+
+HONEYCOMB = BarrierReference(
+    name="honeycomb",
+    description="1300 kg, one mass, honeycomb-like crush: a 260 kN plateau that densifies "
+                "toward lock-up at 0.9 m (1.13 x at 0.55 m, 2 x at 0.70 m, 5.4 x at 0.80 m), "
+                "no rate effect, steep unloading: 64 and 72 km/h crush into the densification",
+    mass_kg=1300.0,
+    structure=Crushable(crush_m=_HC_X, force_n=_HC_F, beyond_n_per_m=_HC_SLOPE,
+                        unload_n_per_m=2.0e7),
+    sensor=Sensor(noise_g=0.15, offset_g=0.03, mode_hz=190.0, mode_zeta=0.04),
+)
+
+JOHNSON_COOK = BarrierReference(
+    name="johnson-cook",
+    description="1400 kg, one mass, rising curve, Johnson-Cook logarithmic rate term "
+                "1 + 0.12 ln(v / (L e0)) (e0 = 1 /s, L = 0.5 m): x1.41 at 40 km/h to x1.48 "
+                "at 72 km/h at impact, 1 below 0.5 m/s",
+    mass_kg=1400.0,
+    structure=Crushable(
+        crush_m=(0.0, 0.05, 0.25, 0.70), force_n=(0.0, 120e3, 170e3, 260e3),
+        beyond_n_per_m=5.0e5, unload_n_per_m=1.2e7, rate="johnson-cook", jc_c=0.12,
+        jc_rate_per_s=1.0, cs_length_m=0.5),
+    sensor=Sensor(noise_g=0.18, offset_g=-0.02, mode_hz=230.0, mode_zeta=0.03),
+)
+
+BOUC_WEN = HystereticReference(
+    name="bouc-wen",
+    description="1400 kg, one mass, a hysteretic Bouc-Wen front (k 9 MN/m, yield at 27 mm "
+                "to a 236 kN plateau, hardening 270 kN/m, n = 1.5): smooth yield and a "
+                "curved unloading, no rate effect",
+    mass_kg=1400.0,
+    structure=Crushable(crush_m=(0.0, 1.0), force_n=(0.0, 1.0)),
+    front=BoucWen(k_n_per_m=9.0e6, alpha=0.03, z_yield_m=0.027, n=1.5),
+    sensor=Sensor(noise_g=0.15, offset_g=0.02, mode_hz=170.0, mode_zeta=0.04),
+)
+
+ENGINE_MOUNTS = BarrierReference(
+    name="engine-mounts",
+    description="1700 kg, engine 22 % striking after 0.35 m; its mounts bottom out after "
+                "40 mm of travel (a 20 MN/m stop) and drive the engine's load into the body; "
+                "viscous rate 4 kN s/m",
+    mass_kg=1700.0,
+    structure=Crushable(
+        crush_m=(0.0, 0.06, 0.30, 0.80), force_n=(0.0, 150e3, 200e3, 240e3),
+        beyond_n_per_m=8.0e5, unload_n_per_m=1.2e7, rate="viscous", damping_n_s_per_m=4.0e3),
+    engine=Engine(0.22, Crushable(crush_m=(0.0, 0.05, 0.30), force_n=(0.0, 200e3, 350e3),
+                                  beyond_n_per_m=3.0e6, unload_n_per_m=3.0e7, gap_m=0.35),
+                  mount_n_per_m=6.0e5, mount_n_s_per_m=5.0e3, mount_stop_m=0.04,
+                  mount_stop_n_per_m=2.0e7),
+    sensor=Sensor(noise_g=0.15, offset_g=0.01, mode_hz=150.0, mode_zeta=0.05),
+)
+
+FLEXIBLE_FLOOR = BarrierReference(
+    name="flexible-floor",
+    description="1450 kg, one mass, rising curve with a Cowper-Symonds factor (q = 4); the "
+                "accelerometer sits on a flexible floor (a 38 Hz mode, damping ratio 0.12, "
+                "inside the CFC 60 band) under its own 160 Hz mode",
+    mass_kg=1450.0,
+    structure=Crushable(
+        crush_m=(0.0, 0.05, 0.20, 0.60), force_n=(0.0, 130e3, 190e3, 250e3),
+        beyond_n_per_m=4.0e5, unload_n_per_m=1.0e7, rate="cowper-symonds",
+        cs_rate_per_s=200.0, cs_exponent=4.0, cs_length_m=0.5),
+    sensor=Sensor(noise_g=0.15, offset_g=0.02, mode_hz=160.0, mode_zeta=0.04, floor_hz=38.0,
+                  floor_zeta=0.12),
+)
+
+BARRIER = (LINEAR_KELVIN, PLATEAU_SOFTENING, ENGINE_EARLY, RATE_STRONG, DEMO_LIKE, HONEYCOMB,
+           JOHNSON_COOK, ENGINE_LATE, SUV_PROGRESSIVE, COMPACT_STIFFENING, BOUC_WEN,
+           ENGINE_MOUNTS, FLEXIBLE_FLOOR)
+CHOOSE = ("linear-kelvin", "plateau-softening", "engine-early", "rate-strong", "demo-like",
+          "honeycomb", "johnson-cook")
+HOLDOUT = ("engine-late", "suv-progressive", "compact-stiffening", "bouc-wen", "engine-mounts",
+           "flexible-floor")
+#: the references built from ingredients crashlpm's models do not have
+UNMODELLED = ("honeycomb", "johnson-cook", "bouc-wen", "engine-mounts", "flexible-floor")

@@ -41,7 +41,28 @@ Which members (:func:`build_ensemble`):
   of the same optimizer, kept when under the threshold; their spread of Cm
   at the calibration speed and 15 km/h either side is reported
   (``ensemble_summary``) whether kept or not. Each seed is a whole search
-  again: the search's own sets above cost nothing.
+  again: the search's own sets above cost nothing;
+- the **other model forms** the test(s) may not tell apart (``forms``,
+  default on for the models of :data:`FORM_ALTERNATIVES`): the same tests
+  fitted again (same objective, window, optimizer and seed, crashlpm's
+  default bounds) with each other rate law and unloading curve of the
+  front structure. One test cannot fix the rate law: along one pulse the
+  crush rate is a function of the crush, and a free force table absorbs
+  any rate force; so a rate-free, a viscous and a Cowper-Symonds front
+  draw the same pulse and predict other speeds differently. Each form's
+  best set is a member (kind ``form rate=...``) with its own
+  ``model_options``.
+
+Every member carries its likelihood **weight** against the best cost of
+all of them, ``(cost_min / cost)^(N_eff / 2)`` (the likelihood ratio of
+Gaussian errors with the variance profiled out, the rule of the
+threshold), so that a form the tests rule out says so: from one test the
+forms fit about equally well (weights near 1), a second test at another
+speed drops the wrong ones (weights near 0). A prediction's band
+(:mod:`crashlpm.predict.band`) takes the members of weight at least
+``exp(-chi2_{1,0.95} / 2)``: the same 95 % rule. Members of another form
+are kept in the file whatever their weight, so that the fit shows which
+forms its tests ruled out.
 """
 
 from __future__ import annotations
@@ -53,7 +74,17 @@ from typing import Any
 
 import numpy as np
 
+from .forms import (
+    _DEFAULT_OF,
+    FORM_ALTERNATIVES,
+    FORMS_DEFAULT,
+    form_alternatives,
+    likelihood_weight,
+)
+from .forms import fit_forms as _forms
+
 __all__ = ["build_ensemble", "threshold", "effective_samples", "filter_bandwidth_hz",
+           "likelihood_weight", "form_alternatives", "FORM_ALTERNATIVES", "FORMS_DEFAULT",
            "PROFILE_STEPS", "CONFIDENCE", "MEMBER_APART", "POPULATION_MEMBERS"]
 
 #: confidence of the likelihood-ratio rule
@@ -103,6 +134,13 @@ def effective_samples(window_s: Sequence[float], dt_s: float, filt: Any) -> floa
     span = max(0.0, float(window_s[1]) - float(window_s[0]))
     n = span / dt_s + 1.0
     return float(min(n, 2.0 * filter_bandwidth_hz(filt, dt_s) * span))
+
+
+def chi2_ppf(confidence: float) -> float:
+    """``chi2_{1, confidence}`` (3.84 at 95 %)."""
+    from scipy.stats import chi2
+
+    return float(chi2.ppf(confidence, 1))
 
 
 def threshold(best_cost: float, n_eff: float, *, confidence: float = CONFIDENCE) -> float:
@@ -221,7 +259,9 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
                    seed: int = 0, settings=None, polish_settings=None, seeds: int = 0,
                    profile: bool = True, steps: Sequence[float] = PROFILE_STEPS,
                    max_nfev: int = 12, confidence: float = CONFIDENCE,
-                   population: int = POPULATION_MEMBERS) -> dict[str, Any]:
+                   population: int = POPULATION_MEMBERS,
+                   forms: bool | Sequence[Mapping[str, Any]] = FORMS_DEFAULT
+                   ) -> dict[str, Any]:
     """The fit file's ``ensemble``, ``ensemble_rule`` and ``ensemble_summary``.
 
     Parameters
@@ -248,6 +288,9 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
         Of the likelihood-ratio threshold.
     population : int
         Most members taken from the search's evaluated sets (0: none).
+    forms : bool or sequence of mapping
+        Fit the other model forms of :data:`FORM_ALTERNATIVES` (True), none
+        (False), or these option sets (each replacing the model's options).
     """
     from .optimizers import run_optimizer
 
@@ -278,6 +321,19 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
     P = space.decode(np.vstack([m[0] for m in members]))
     ensemble = [{"parameters": space.as_dict(p), "cost": float(m[1]), "origin": m[2]}
                 for p, m in zip(P, members)]
+    t_forms = time.perf_counter()
+    alts = (_forms(problem, model, cases, optimizer=optimizer, seed=seed, settings=settings,
+                   polish_settings=polish_settings, forms=forms)
+            if forms and math.isfinite(best_cost) else [])
+    for opts, params, cost in alts:
+        own = model.options()
+        diff = {k: v for k, v in opts.items() if own.get(k, _DEFAULT_OF.get(k)) != v}
+        ensemble.append({"parameters": params, "cost": cost, "model_options": opts,
+                         "origin": "form " + ",".join(f"{k}={v}" for k, v in diff.items())})
+    t_forms = time.perf_counter() - t_forms
+    c_min = min([float(best_cost)] + [c for _o, _p, c in alts])
+    for m in ensemble:
+        m["weight"] = likelihood_weight(float(m["cost"]), c_min, n_eff)
     summary = _summary(model, space, cases[0], best_cost, z_best, seed_points, seed)
     spread = summary.get("seed_cm_spread_m")
     warn = []
@@ -301,6 +357,10 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
             "profiled": [n for n, g in zip(space.free_names, group) if g] if profile else [],
             "seeds": [s for *_r, s in seed_points],
             "nfev": int(problem.counters.nfev - n0), "elapsed_s": time.perf_counter() - t0,
+            "weight": "(cost_min / cost)^(n_eff / 2)", "weight_min": math.exp(
+                -0.5 * chi2_ppf(confidence)),
+            "forms": [m["origin"][5:] for m in ensemble if m["origin"].startswith("form ")],
+            "forms_elapsed_s": t_forms,
         },
         "ensemble_summary": summary,
         "ensemble_warnings": warn,
