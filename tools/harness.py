@@ -292,17 +292,22 @@ def band_scan(fit: dict, speeds_kmh, rules: dict, truths: dict) -> dict:
     (a metric without a band: None)."""
     from crashlpm.calibrate import Fit
     from crashlpm.predict import predict
-    from crashlpm.predict.band import with_band
+    from crashlpm.predict.band import run_members, with_band
 
     fi = Fit.from_dict(fit)
     speeds = [float(v) for v in speeds_kmh]
     base = predict(fi, speeds_kmh=speeds, band=False)
     grid = [(fi.mass_kg, v) for v in speeds]
+    from crashlpm.predict.envelope import tested_crush
+
     opts = {"extrapolation": base.extrapolation, "duration_s": base.duration_s,
-            "scheme": base.scheme, "dt_s": base.dt_s}
-    out = {}
+            "scheme": base.scheme, "dt_s": base.dt_s, "tested_crush_m": tested_crush(fi)}
+    out, runs = {}, {}
     for label, rule in rules.items():
-        p = with_band(base, fi, grid, opts, rule=rule) if fi.ensemble else base
+        if fi.ensemble and rule.forms not in runs:
+            runs[rule.forms] = run_members(base, fi, grid, opts, forms=rule.forms)
+        p = with_band(base, fi, grid, opts, rule=rule, runs=runs.get(rule.forms)) \
+            if fi.ensemble else base
         rows = []
         for r in p.rows:
             item = {"speed_kmh": r.speed_kmh, "envelope": r.envelope,
