@@ -46,8 +46,8 @@ import numpy as np
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
 
-__all__ = ["with_band", "BAND_WARN_CM_M", "band_width", "BandRule", "MEMBER_WEIGHT_MIN",
-           "member_weight", "clip_to_domain"]
+__all__ = ["with_band", "run_members", "BAND_WARN_CM_M", "band_width", "BandRule",
+           "MEMBER_WEIGHT_MIN", "member_weight", "clip_to_domain"]
 
 #: a band of Cm wider than this (m) gets a warning
 BAND_WARN_CM_M = 0.05
@@ -154,9 +154,14 @@ def _hull(band: dict, key: str, lo: float, hi: float) -> None:
         band[key] = (min(float(a), lo), max(float(b), hi))
 
 
-def _envelope_band(row, model_name: str) -> dict[str, tuple[float, float]]:
+def _envelope_band(row, model_name: str, softening: float | None = None
+                   ) -> dict[str, tuple[float, float]]:
     """The continuations beyond the tested crush of one row as metric ranges."""
     terms = row.envelope_terms or {}
+    if softening is not None:
+        terms = {k: dataclasses.replace(e, crush_high_m=e.high(softening)[0],
+                                        time_high_s=e.high(softening)[1])
+                 for k, e in terms.items()}
     out: dict[str, tuple[float, float]] = {}
     cm = row.metrics.get("max_crush_m", math.nan)
     fronts = [e for e in terms.values() if e.outside]
@@ -180,7 +185,27 @@ def _envelope_band(row, model_name: str) -> dict[str, tuple[float, float]]:
     return out
 
 
-def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None):
+def run_members(pred, fit, grid, options: dict, *, forms: bool = True) -> tuple:
+    """``(members, values, batches)``: the ensemble's members of :func:`with_band` run
+    on the rows' grid, ``values[i, row, metric]`` (the best fit first)."""
+    from . import sweep
+
+    members = _members(fit, BandRule(forms=forms))
+    grid_points = [(m, v) for m, v in grid]
+    values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
+    for j, r in enumerate(pred.rows):
+        values[0, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
+    batches = []
+    for i, member in enumerate(members, start=1):
+        p = sweep.predict(member, points=grid_points, band=False, **options)
+        batches.append(p.batch)
+        for j, r in enumerate(p.rows):
+            values[i, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
+    return members, values, tuple(batches)
+
+
+def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
+              runs: tuple | None = None):
     """``pred`` with a band in every row, from the ensemble of ``fit`` (see the module).
 
     Parameters
@@ -194,26 +219,17 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None):
         The keywords of :func:`crashlpm.predict.predict` the rows ran with.
     rule : BandRule, optional
         Which parts make the band (default all).
+    runs : tuple, optional
+        :func:`run_members` of the same rows and ``rule.forms``, to build
+        bands of several rules from one set of runs.
     """
-    from . import sweep
-
     rule = rule or BandRule()
-    members = _members(fit, rule)
     points = calibration_points(fit)
     kappa = (form_coefficient(fit.model, fit.model_options) if rule.coefficient is None
              else float(rule.coefficient))
+    members, values, batches = runs or run_members(pred, fit, grid, options, forms=rule.forms)
     if not members and not points and not rule.envelope:
         return pred
-    grid_points = [(m, v) for m, v in grid]
-    values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
-    for j, r in enumerate(pred.rows):
-        values[0, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
-    batches = []
-    for i, member in enumerate(members, start=1):
-        p = sweep.predict(member, points=grid_points, band=False, **options)
-        batches.append(p.batch)
-        for j, r in enumerate(p.rows):
-            values[i, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
     rows = []
     for j, r in enumerate(pred.rows):
         v = values[:, j]
@@ -228,7 +244,7 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None):
         half = (allowance(ref, points, speed_kmh=r.speed_kmh, mass_kg=r.mass_kg,
                           coefficient=kappa) if points else {})
         band = widen(ens, half)
-        env = _envelope_band(r, fit.model) if rule.envelope else {}
+        env = _envelope_band(r, fit.model, rule.softening) if rule.envelope else {}
         for key, (lo, hi) in env.items():
             _hull(band, key, lo, hi)
         band, clipped = clip_to_domain(band)

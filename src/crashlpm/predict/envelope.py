@@ -199,10 +199,23 @@ class EnvelopeTerm:
     time_low_s: float = math.nan
     time_high_s: float = math.nan
     peak_high_g: float = math.nan
+    edge_time_s: float = math.nan
+    edge_speed_mps: float = math.nan
 
     @property
     def outside(self) -> bool:
         return self.beyond_m > _TOL * self.tested_m
+
+    def high(self, softening: float) -> tuple[float, float]:
+        """``(Cm, tm)`` of the softest continuation at another ``softening``."""
+        if not self.outside or not (self.force_n > 0):
+            return self.crush_high_m, self.time_high_s
+        d_hi = self.energy_j / (softening * self.force_n)
+        cm = max(self.crush_m, self.tested_m + d_hi)
+        tm = math.nan
+        if self.edge_speed_mps > 0 and math.isfinite(self.time_high_s):
+            tm = max(self.time_low_s, self.edge_time_s + 2.0 * d_hi / self.edge_speed_mps)
+        return cm, tm
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -291,7 +304,7 @@ def envelope_term(model, res, tested: Mapping[str, float], *,
         peak = (f_t + k * d_lo) / (mass * 9.80665) if math.isfinite(k) and mass > 0 \
             else math.nan
         out[name] = EnvelopeTerm(name, float(x_t), top, beyond, energy, f_t, k, lo, hi,
-                                 t_lo, t_hi, peak)
+                                 t_lo, t_hi, peak, float(tt[j]), vel)
     return out
 
 
