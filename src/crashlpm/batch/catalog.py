@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FormatError
-from ..predict.result import METRIC_KEYS
+from ..metricspec import METRIC_KEYS
 
 __all__ = ["Catalog", "STATUSES", "SCHEMA_VERSION", "POINT_COLUMNS"]
 

@@ -17,21 +17,15 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import METRIC_KEYS, METRICS
+
 __all__ = ["study_points", "plot_surface", "METRIC_LABELS"]
 
-#: axis labels of the metrics a study may plot
+#: axis labels of the metrics a study may plot (the declared ones, and the model's crush)
 METRIC_LABELS = {
-    "max_crush_m": "maximum crush Cm (m)",
-    "time_of_max_crush_s": "time of maximum crush tm (s)",
-    "rebound_velocity_mps": "rebound velocity (m/s)",
-    "delta_v_mps": "delta-V (m/s)",
-    "peak_accel_g": "peak acceleration (g)",
-    "clip3ms_g": "3 ms clip (g)",
-    "olc_g": "OLC (g)",
-    "asi": "ASI",
-    "thiv_kmh": "THIV (km/h)",
-    "phd_g": "PHD (g)",
-    "restitution": "restitution",
+    **{k: (f"{METRICS[k].label} ({METRICS[k].unit})" if METRICS[k].unit != "-"
+           else METRICS[k].label)
+       for k in (*METRIC_KEYS, "restitution")},
     "model_crush_m": "largest crush coordinate (m)",
 }
 

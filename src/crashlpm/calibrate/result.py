@@ -169,6 +169,32 @@ class Fit:
             parts.append(f"{len(self.warnings)} warnings")
         return f"Fit({', '.join(parts)})"
 
+    def members(self) -> tuple[Fit, ...]:
+        """The ensemble's members other than the best set, each a fit of its own.
+
+        A member is a parameter set of the fit's model, or of another form of
+        it where the member names its own ``model_options`` (a model-form
+        alternative: another rate law or unloading curve that fits the tests
+        as well). Each member's fit has the member's ``parameters``, options
+        and ``cost``, and no ensemble of its own; everything else (masses,
+        speeds, the calibration record) is the fit's. A member's ``weight``,
+        where the ensemble gives one, is kept under ``member_weight``.
+        """
+        out = []
+        base = self.replace(ensemble=None)
+        for m in self.ensemble or ():
+            if not isinstance(m, Mapping) or "parameters" not in m or m.get("origin") == "best":
+                continue
+            keys: dict[str, Any] = {"parameters": dict(m["parameters"])}
+            if isinstance(m.get("model_options"), Mapping):
+                keys["model_options"] = dict(m["model_options"])
+            if m.get("cost") is not None:
+                keys["cost"] = m["cost"]
+            if m.get("weight") is not None:
+                keys["member_weight"] = m["weight"]
+            out.append(base.replace(**keys))
+        return tuple(out)
+
     # -- the model ----------------------------------------------------------------
     def get_model(self):
         """The calibrated model (:class:`crashlpm.models.Model`) with the fit's options."""

@@ -73,7 +73,7 @@ def flat_rows(table: str, rows: list[dict]) -> tuple[list[str], list[dict]]:
                         d[f"{which.split('_')[1]}.{k}"] = v
             out.append(d)
     elif table == "predictions":
-        from ..predict.result import METRIC_KEYS
+        from ..metricspec import METRIC_KEYS
 
         for r in rows:
             res = json.loads(r["result_json"]) if r.get("result_json") else {}

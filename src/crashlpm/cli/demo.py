@@ -21,6 +21,8 @@ import argparse
 import time
 from pathlib import Path
 
+from ..metricspec import SWEEP_KEYS
+
 DEMO_SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
 
 
@@ -90,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"     Cm test {mt['max_crush_m']:.4f} m, model {mm.get('max_crush_m', float('nan')):.4f} m; "
           f"rebound test {mt['rebound_velocity_mps']:.2f} m/s, model "
           f"{mm.get('rebound_velocity_mps', float('nan')):.2f} m/s")
-    keys = ["max_crush_m", "time_of_max_crush_s", "asi", "rebound_velocity_mps", "peak_accel_g"]
+    keys = list(SWEEP_KEYS)
     rows = [[r["speed_kmh"]] + [r.get(k) for k in keys] for r in pred.to_dict()["rows"]]
     print(format_table(["speed_kmh"] + keys, rows))
     for w in pred.to_dict().get("warnings", []):

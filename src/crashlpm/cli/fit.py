@@ -7,6 +7,7 @@ import math
 import sys
 import time
 
+from ..metricspec import FIT_SUMMARY_KEYS, heading
 from .common import (
     add_model_flags,
     check_output,
@@ -265,9 +266,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{result.model} fitted with {result.optimizer} (seed {result.seed}): cost "
               f"{result.cost:.6g}, {result.nfev} evaluations, {result.elapsed_s:.2f} s "
               f"({result.kernel_s:.2f} s in the kernel), {result.termination}")
-        keys = [("max_crush_m", "Cm (m)"), ("time_of_max_crush_s", "tm (s)"),
-                ("rebound_velocity_mps", "rebound (m/s)"), ("peak_accel_g", "peak (g)"),
-                ("asi", "ASI")]
+        keys = [(k, heading(k)) for k in FIT_SUMMARY_KEYS]
         tests = result.data.get("tests") or []
         if len(tests) > 1:
             heads, cells = [""], [[lab] for _k, lab in keys]

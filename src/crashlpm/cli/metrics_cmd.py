@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..metricspec import METRICS
 from .common import (
     add_test_options,
     check_output,
@@ -22,22 +23,11 @@ from .common import (
     print_json,
 )
 
-_ROWS = [
-    ("max_crush_m", "max dynamic crush Cm", "m"),
-    ("time_of_max_crush_s", "time of max crush tm", "s"),
-    ("rebound_velocity_mps", "rebound velocity", "m/s"),
-    ("delta_v_mps", "delta-V", "m/s"),
-    ("restitution", "coefficient of restitution", "-"),
-    ("peak_accel_g", "peak acceleration", "g"),
-    ("clip3ms_g", "3 ms clip", "g"),
-    ("olc_g", "OLC", "g"),
-    ("asi", "ASI", "-"),
-    ("asi_class", "ASI class (EN 1317-2)", ""),
-    ("thiv_kmh", "THIV", "km/h"),
-    ("phd_g", "PHD", "g"),
-    ("excursion_m", "excursion relative to the vehicle", "m"),
-    ("excursion_time_s", "time of the excursion", "s"),
-]
+#: (key, label, unit) of the printed table: the declared metrics of a pulse
+_ROWS = [(k, METRICS[k].label, METRICS[k].unit)
+         for k in ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
+                   "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "asi_class",
+                   "thiv_kmh", "phd_g", "excursion_m", "excursion_time_s")]
 
 
 def _contact(text: str):

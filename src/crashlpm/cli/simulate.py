@@ -18,6 +18,7 @@ import math
 from collections.abc import Mapping
 
 from ..errors import FormatError, InputError
+from ..metricspec import METRIC_KEYS
 from ..predict.fitfile import load_parameters
 from ..predict.fitfile import positive_number as _number
 from .common import (
@@ -202,8 +203,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{model.name} {model.options()}  scheme {res.scheme}, dt {res.dt_s:g} s, "
           f"{res.t.size} samples")
     rows = []
-    keys = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-            "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
+    keys = METRIC_KEYS
     if any("crush_share_m" in m for m in metrics):   # two-vehicle: each car's part
         keys += ("crush_share_m",)
     for k in keys:

@@ -27,6 +27,8 @@ function                  standard
 (chest peak and 3 ms clip, restraint onset, slack taken up, excursion).
 """
 
+from ..metricspec import BARRIER_KEYS, METRICS, MetricSpec
+from ..metricspec import METRIC_KEYS as _ROW_KEYS
 from .acceleration import Clip, Peak, clip3ms, peak_acceleration
 from .barrier import BarrierMetrics, barrier_metrics, permanent_crush
 from .head import HIC, hic, hic15, hic36, resultant
@@ -37,25 +39,14 @@ from .restraint import OccupantRestraintMetrics, occupant_restraint_metrics
 from .severity import ASI, ASI_CLASSES, ASI_LIMITS_G, asi, asi_class
 from .summary import HeadMetrics, PulseMetrics, head_metrics, pulse_metrics
 
-#: the spec's metric keys, in its order (``PulseMetrics.to_dict`` has them all)
-METRIC_KEYS = (
-    "max_crush_m",
-    "time_of_max_crush_s",
-    "rebound_velocity_mps",
-    "delta_v_mps",
-    "peak_accel_g",
-    "clip3ms_g",
-    "olc_g",
-    "asi",
-    "thiv_kmh",
-    "phd_g",
-    "permanent_crush_m",
-    "peak_barrier_force_n",
-    "time_of_peak_barrier_force_s",
-)
+#: the spec's metric keys, in its order (``PulseMetrics.to_dict`` has them all), as
+#: crashlpm.metricspec declares them
+METRIC_KEYS = (*_ROW_KEYS, *BARRIER_KEYS)
 
 __all__ = [
     "METRIC_KEYS",
+    "METRICS",
+    "MetricSpec",
     "PulseMetrics",
     "pulse_metrics",
     "BarrierMetrics",

@@ -50,8 +50,7 @@ def with_band(pred, fit, grid, options: dict):
     """``pred`` with a band in every row, from the ensemble of ``fit``."""
     from . import sweep
 
-    members = [m for m in fit.ensemble or [] if isinstance(m, dict) and "parameters" in m
-               and m.get("origin") != "best"]
+    members = fit.members()
     points = calibration_points(fit)
     kappa = form_coefficient(fit.model, fit.model_options)
     if not members and not points:
@@ -61,9 +60,7 @@ def with_band(pred, fit, grid, options: dict):
     for j, r in enumerate(pred.rows):
         values[0, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
     batches = []
-    base = fit.replace(ensemble=None)
-    for i, m in enumerate(members, start=1):
-        member = base.replace(parameters=dict(m["parameters"]))
+    for i, member in enumerate(members, start=1):
         p = sweep.predict(member, points=grid_points, band=False, **options)
         batches.append(p.batch)
         for j, r in enumerate(p.rows):

@@ -6,16 +6,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..metricspec import METRIC_KEYS, MODEL_METRIC_KEYS
+
 __all__ = ["Prediction", "PredictionRow", "METRIC_KEYS"]
 
-#: the spec's metric keys (crashlpm.metrics.METRIC_KEYS, repeated to keep imports light)
-METRIC_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-               "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
-
-
 #: further metric keys of some models, passed through to the rows
-_MODEL_KEYS = ("peak_barrier_force_n", "time_of_peak_barrier_force_s", "engine_strike_time_s",
-               "crush_share_m", "permanent_crush_m")
+_MODEL_KEYS = MODEL_METRIC_KEYS
+
 
 @dataclass(frozen=True)
 class PredictionRow:

@@ -11,6 +11,8 @@ import io
 import math
 from typing import Any
 
+from ..metricspec import METRIC_KEYS, METRICS, SWEEP_KEYS, heading
+
 __all__ = ["TABLE_COLUMNS", "CSV_COLUMNS", "BAND_COLUMNS", "parse_list", "table_rows", "csv_text", "row_marks",
            "table_legend"]
 
@@ -18,20 +20,17 @@ __all__ = ["TABLE_COLUMNS", "CSV_COLUMNS", "BAND_COLUMNS", "parse_list", "table_
 TABLE_COLUMNS = (
     ("speed_kmh", "speed (km/h)"),
     ("mass_kg", "mass (kg)"),
-    ("max_crush_m", "Cm (m)"),
-    ("time_of_max_crush_s", "tm (s)"),
-    ("asi", "ASI"),
+    *((k, heading(k)) for k in SWEEP_KEYS[:3]),
     ("asi_class", "class"),
-    ("rebound_velocity_mps", "rebound (m/s)"),
-    ("peak_accel_g", "peak (g)"),
+    *((k, heading(k)) for k in SWEEP_KEYS[3:]),
 )
 
 #: metrics whose band (low-high over the fit's ensemble) the table and the CSV show
-BAND_COLUMNS = (("max_crush_m", "Cm band (m)", 4), ("time_of_max_crush_s", "tm band (s)", 4),
-                ("asi", "ASI band", 3))
+BAND_COLUMNS = tuple((k, f"{METRICS[k].symbol} band" + (f" ({METRICS[k].unit})"
+                                                         if METRICS[k].unit != "-" else ""), d)
+                     for k, d in (("max_crush_m", 4), ("time_of_max_crush_s", 4), ("asi", 3)))
 
-_METRICS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-            "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
+_METRICS = METRIC_KEYS
 _FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated",
           "implausible")
 

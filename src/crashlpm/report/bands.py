@@ -40,11 +40,8 @@ def _calibration_band(fit, rule, run):
     """Envelope of the ensemble members' runs at the calibration test (first body)."""
     t = np.asarray(run.t, float)
     series = [(run.bodies[0].a, run.bodies[0].v, run.bodies[0].x)]
-    base = fit.replace(ensemble=None)
-    for m in fit.ensemble or []:
-        if m.get("origin") == "best" or "parameters" not in m:
-            continue
-        r = base.replace(parameters=dict(m["parameters"])).simulate(extrapolation=rule, time=t)
+    for member in fit.members():
+        r = member.simulate(extrapolation=rule, time=t)
         if not (r.diverged or r.nonfinite):
             series.append((r.bodies[0].a, r.bodies[0].v, r.bodies[0].x))
     arr = [np.vstack([np.asarray(s[q], float) for s in series]) for q in range(3)]

@@ -10,30 +10,25 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import METRICS as METRIC_SPECS
+from ..metricspec import SWEEP_KEYS
+from ..units import kmh_to_mps
 from .style import asi_class_label, excluded_reason, si_text
 
 __all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS"]
 
-#: (key, label, unit, scale from the key's unit to the report's)
-METRICS = [
-    ("max_crush_m", "max dynamic crush C<sub>m</sub>", "m", 1.0),
-    ("time_of_max_crush_s", "time of max crush t<sub>m</sub>", "s", 1.0),
-    ("rebound_velocity_mps", "rebound velocity", "m/s", 1.0),
-    ("delta_v_mps", "delta-V", "m/s", 1.0),
-    ("restitution", "coefficient of restitution", "-", 1.0),
-    ("peak_accel_g", "peak acceleration", "g", 1.0),
-    ("clip3ms_g", "3 ms clip", "g", 1.0),
-    ("olc_g", "OLC", "g", 1.0),
-    ("asi", "ASI", "-", 1.0),
-    ("thiv_kmh", "THIV", "m/s", 1 / 3.6),
-    ("phd_g", "PHD", "g", 1.0),
-]
+#: the metrics table's quantities, in the order of the command line's ``metrics``
+_TABLE_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
+               "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
+#: the report's own unit where it is not the key's: (unit, scale from the key's unit)
+_REPORT_UNITS = {"thiv_kmh": ("m/s", kmh_to_mps(1.0))}
+#: (key, label, unit, scale from the key's unit to the report's): the declared ones
+METRICS = [(k, METRIC_SPECS[k].html, *_REPORT_UNITS.get(k, (METRIC_SPECS[k].unit, 1.0)))
+           for k in _TABLE_KEYS]
 
 #: (key, heading, scale) of the sweep; speed and class are written by hand
-_SWEEP = [("mass_kg", "mass (kg)", 1.0), ("max_crush_m", "C<sub>m</sub> (m)", 1.0),
-          ("time_of_max_crush_s", "t<sub>m</sub> (s)", 1.0), ("asi", "ASI (-)", 1.0),
-          ("rebound_velocity_mps", "rebound (m/s)", 1.0),
-          ("peak_accel_g", "peak (g)", 1.0)]
+_SWEEP = [("mass_kg", "mass (kg)", 1.0),
+          *((k, METRIC_SPECS[k].html_heading, 1.0) for k in SWEEP_KEYS)]
 
 
 def num(v, scale=1.0) -> str:

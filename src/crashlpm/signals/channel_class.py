@@ -43,26 +43,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ..metricspec import keys_for_kind
+
 __all__ = ["ChannelClass", "classify_channel", "KINDS", "METRICS_BY_KIND"]
 
-#: pulse-metric keys that apply to each kind (the others are null in JSON)
-_VEHICLE = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-            "restitution", "peak_accel_g", "peak_accel_time_s", "clip3ms_g", "olc_g",
-            "olc_t1_s", "olc_t2_s", "asi", "asi_class", "asi_time_s", "thiv_kmh",
-            "thiv_time_s", "phd_g", "phd_time_s", "permanent_crush_m")
-_OCCUPANT = ("peak_accel_g", "peak_accel_time_s", "clip3ms_g", "excursion_m",
-             "excursion_time_s")
-_COMPONENT = ("peak_accel_g", "peak_accel_time_s", "clip3ms_g", "delta_v_mps",
-              "rebound_velocity_mps")
+#: pulse-metric keys that apply to each kind (the others are null in JSON), as
+#: crashlpm.metricspec declares them
 METRICS_BY_KIND: dict[str, tuple[str, ...]] = {
-    "vehicle": _VEHICLE,
-    "component": _COMPONENT,
-    "head": ("peak_accel_g", "peak_accel_time_s", "clip3ms_g"),
-    "chest": _OCCUPANT,
-    "pelvis": _OCCUPANT,
-    "occupant": ("peak_accel_g", "peak_accel_time_s", "clip3ms_g"),
-    "unknown": _VEHICLE,
-}
+    kind: keys_for_kind(kind)
+    for kind in ("vehicle", "component", "head", "chest", "pelvis", "occupant", "unknown")}
 KINDS = tuple(METRICS_BY_KIND)
 
 
