@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..metricspec import METRICS, clip_band
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
 
@@ -90,32 +91,23 @@ def band_width(row, key: str = "max_crush_m") -> float:
     return float(hi) - float(lo)
 
 
-def member_weight(member: Mapping) -> float:
-    """The likelihood weight of an ensemble member's dict (1 where it records none)."""
-    w = member.get("weight")
+def member_weight(member) -> float:
+    """The likelihood weight of an ensemble member (a member's fit, or its dict in the
+    fit file; 1 where it records none)."""
+    w = member.data.get("member_weight") if hasattr(member, "data") else member.get("weight")
     return float(w) if isinstance(w, (int, float)) and math.isfinite(w) else 1.0
 
 
 def _members(fit, rule: BandRule) -> list:
-    """The ensemble's members other than the best set, each a Fit, with the tests'
-    weight at least :data:`MEMBER_WEIGHT_MIN`."""
-    raw = [m for m in fit.ensemble or [] if isinstance(m, Mapping) and "parameters" in m
-           and m.get("origin") != "best"]
-    if callable(getattr(fit, "members", None)):
-        fits = list(fit.members())
-    else:  # a Fit before members(): each dict on the fit's own model
-        base = fit.replace(ensemble=None)
-        fits = [base.replace(parameters=dict(m["parameters"]),
-                             model_options={**fit.model_options,
-                                            **dict(m.get("model_options") or {})})
-                for m in raw]
+    """The ensemble's members other than the best set (``Fit.members()``), without
+    those the tests rule out (weight below :data:`MEMBER_WEIGHT_MIN`) and, unless
+    ``rule.forms``, without those of another model form."""
+    own = fit.get_model().options()
     out = []
-    for f, m in zip(fits, raw):
-        own = bool(m.get("model_options")) and dict(m["model_options"]) != {
-            k: fit.model_options.get(k) for k in m["model_options"]}
-        if own and not rule.forms:
+    for f in fit.members():
+        if not rule.forms and f.get_model().options() != own:
             continue
-        if member_weight(m) < MEMBER_WEIGHT_MIN:
+        if member_weight(f) < MEMBER_WEIGHT_MIN:
             continue
         out.append(f)
     return out
@@ -124,24 +116,17 @@ def _members(fit, rule: BandRule) -> list:
 def clip_to_domain(band: Mapping[str, tuple]) -> tuple[dict, list[str]]:
     """``(band, clipped keys)``: each bound kept inside its metric's physical domain
     (:func:`crashlpm.metricspec.clip_band`)."""
-    try:
-        from ..metricspec import clip_band
-    except ImportError:  # pragma: no cover - the declaration ships with crashlpm
-        return dict(band), []
     out, clipped = {}, []
     for key, (lo, hi) in band.items():
-        if lo is None or hi is None:
-            out[key] = (lo, hi)
-            continue
-        try:
-            lo2, hi2, was = clip_band(key, float(lo), float(hi))
-        except KeyError:  # a key of a model only, with no declared domain
-            out[key] = (lo, hi)
-            continue
-        out[key] = (float(lo2), float(hi2))
+        lo2, hi2, was = clip_band(key, lo, hi)
+        out[key] = (lo2, hi2)
         if was:
             clipped.append(key)
     return out, clipped
+
+
+def _names(keys) -> str:
+    return ", ".join(METRICS[k].symbol if k in METRICS else k for k in keys)
 
 
 def _hull(band: dict, key: str, lo: float, hi: float) -> None:
@@ -255,7 +240,7 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
             warn.append(f"band: {lost} of {len(members)} ensemble members diverged here and "
                         "are left out of the band")
         if clipped:
-            warn.append(f"band: the bound of {', '.join(clipped)} was clipped to the "
+            warn.append(f"band: the bound of {_names(clipped)} was clipped to the "
                         "metric's physical domain")
         rows.append(dataclasses.replace(
             r, band=band, band_ensemble=ens, band_allowance=half,
@@ -266,7 +251,7 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
     if clipped_rows:
         keys = [k for k in METRIC_KEYS if any(k in r.band_clipped for r in clipped_rows)]
         warnings.append(f"{_labels(clipped_rows)}: band clipped to the physical domain of "
-                        f"{', '.join(keys)}")
+                        f"{_names(keys)}")
     wide = [(r, band_width(r)) for r in rows]
     wide = [(r, w) for r, w in wide if math.isfinite(w) and w > BAND_WARN_CM_M]
     if wide:
