@@ -39,7 +39,8 @@ def test_a_hand_written_fit_file_is_valid(demo_fit, tmp_path):
     assert hand.source == str(path) and hand.model_options == full.model_options
     for a, b in zip(full.rows, hand.rows):
         assert a.metrics["max_crush_m"] == b.metrics["max_crush_m"]
-        assert a.warnings == b.warnings
+        # the band's own words (a bound clipped to its domain) only where there is a band
+        assert [w for w in a.warnings if not w.startswith("band:")] == list(b.warnings)
 
 
 def test_piecewise_crush_grows_with_speed_and_mass(demo_fit):
@@ -61,8 +62,8 @@ def test_rows_beyond_the_calibration_warn_and_say_which_line(demo_fit):
     assert by[(1500.0, 56.0)].warnings == ()
     low = by[(1500.0, 40.0)]
     assert low.flags["outside_range"] and not low.flags["extrapolated"]
-    assert low.warnings == ("speed 40 km/h is outside the calibrated range "
-                            "(54.32-57.68 km/h)",)
+    assert [w for w in low.warnings if not w.startswith("band:")] == [
+        "speed 40 km/h is outside the calibrated range (54.32-57.68 km/h)"]
     high = by[(1500.0, 72.0)]
     assert high.extrapolated == ("x3", "v3", "crush")
     assert any("beyond v3 = 15.56 m/s (the calibrated v0)" in w for w in high.warnings)
