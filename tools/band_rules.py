@@ -40,8 +40,13 @@ for _k in (0.0, 0.1, 0.2, 0.3):
         RULES[f"forms+env, k {_k:g}, s {_s:g}"] = {"forms": True, "envelope": True,
                                                     "coefficient": _k, "softening": _s}
 for _k in (0.1, 0.2, 0.3):
-    RULES[f"env, k {_k:g}, s 0.5"] = {"forms": False, "envelope": True, "coefficient": _k,
-                                      "softening": 0.5}
+    RULES[f"env, k {_k:g}, s 1"] = {"forms": False, "envelope": True, "coefficient": _k,
+                                    "softening": 1.0}
+for _r in (1.5, 2.0, 3.0):  # how wide a cut of the forms' costs would have to be
+    for _k in (0.0, 0.1, 0.2):
+        RULES[f"forms cost <= {_r:g} x, env, k {_k:g}, s 1"] = {
+            "forms": True, "envelope": True, "coefficient": _k, "softening": 1.0,
+            "cost_ratio": _r}
 
 
 def _scan(res: dict) -> dict:

@@ -304,9 +304,10 @@ def band_scan(fit: dict, speeds_kmh, rules: dict, truths: dict) -> dict:
             "scheme": base.scheme, "dt_s": base.dt_s, "tested_crush_m": tested_crush(fi)}
     out, runs = {}, {}
     for label, rule in rules.items():
-        if fi.ensemble and rule.forms not in runs:
-            runs[rule.forms] = run_members(base, fi, grid, opts, forms=rule.forms)
-        p = with_band(base, fi, grid, opts, rule=rule, runs=runs.get(rule.forms)) \
+        key = (rule.forms, rule.cost_ratio)
+        if fi.ensemble and key not in runs:
+            runs[key] = run_members(base, fi, grid, opts, rule=rule)
+        p = with_band(base, fi, grid, opts, rule=rule, runs=runs.get(key)) \
             if fi.ensemble else base
         rows = []
         for r in p.rows:

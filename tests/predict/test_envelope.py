@@ -78,9 +78,11 @@ def test_envelope_term_of_a_spring_is_its_energy_beyond_the_crush_of_tests():
     assert s.force_n * d + 0.5 * ku * d * d == pytest.approx(s.energy_j, rel=1e-9)
     assert x_t < s.crush_low_m < top < s.crush_high_m
     assert s.peak_high_g == pytest.approx((s.force_n + ku * d) / (M * 9.80665), rel=1e-9)
-    # a plateau (no softening) ends nearer than a softening
-    (p,) = envelope_term(model, res, {"front": x_t}, params={"k": K}, softening=1.0).values()
-    assert p.crush_high_m < e.crush_high_m
+    # a softening to half the tested force ends farther than a plateau, as high() says
+    (p,) = envelope_term(model, res, {"front": x_t}, params={"k": K}, softening=0.5).values()
+    assert p.crush_high_m > e.crush_high_m if SOFTENING > 0.5 else True
+    assert p.crush_high_m == pytest.approx(x_t + energy / (0.5 * f_t), rel=3e-3)
+    assert e.high(0.5)[0] == pytest.approx(p.crush_high_m)
     with pytest.raises(ValueError, match="softening"):
         envelope_term(model, res, {"front": x_t}, softening=0.0)
 

@@ -42,8 +42,9 @@ Which members (:func:`build_ensemble`):
   at the calibration speed and 15 km/h either side is reported
   (``ensemble_summary``) whether kept or not. Each seed is a whole search
   again: the search's own sets above cost nothing;
-- the **other model forms** the test(s) may not tell apart (``forms``,
-  default on for the models of :data:`FORM_ALTERNATIVES`): the same tests
+- on request (``forms``; off by default, :data:`FORMS_DEFAULT`) the
+  **other model forms** the test(s) may not tell apart, for the models of
+  :data:`FORM_ALTERNATIVES`: the same tests
   fitted again (same objective, window, optimizer and seed, crashlpm's
   default bounds) with each other rate law and unloading curve of the
   front structure. One test cannot fix the rate law: along one pulse the

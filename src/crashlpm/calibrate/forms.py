@@ -16,10 +16,13 @@ FORM_ALTERNATIVES: dict[str, tuple[dict[str, Any], ...]] = {
                         {"rate": "cowper-symonds+viscous"}, {"unloading_curve": "line"},
                         {"unloading_curve": "bilinear"}),
 }
-#: whether a fit's ensemble takes the other model forms by default (chosen on the
-#: validation family: docs/validation.md, "Bands from the forms the tests cannot tell
-#: apart")
-FORMS_DEFAULT = True
+#: whether a fit's ensemble takes the other model forms by default. Chosen on the validation
+#: family (docs/validation.md, "Bands from the forms the tests cannot tell apart"): the forms
+#: the tests do not rule out (the two rate terms, the line unloading) predict what the best
+#: set predicts, and those that would predict otherwise (rate-free, viscous) fit one test
+#: 1.8 to 100 times worse; with them the bands held the truth at the same predictions as
+#: without, 0.3 cm wider, for 4.6 times the fit's CPU time (0.39 s -> 1.8 s, the demo)
+FORMS_DEFAULT = False
 
 
 def likelihood_weight(cost: float, best_cost: float, n_eff: float) -> float:

@@ -73,12 +73,17 @@ class BandRule:
     softening : float or None
         The softest continuation's force fraction (None:
         :data:`crashlpm.predict.envelope.SOFTENING`).
+    cost_ratio : float or None
+        Take the members whose cost is at most this many times the lowest
+        instead of those of weight at least :data:`MEMBER_WEIGHT_MIN` (a
+        study of how wide the cut must be; None: the weight).
     """
 
     forms: bool = True
     envelope: bool = True
     coefficient: float | None = None
     softening: float | None = None
+    cost_ratio: float | None = None
 
 
 def band_width(row, key: str = "max_crush_m") -> float:
@@ -104,10 +109,17 @@ def _members(fit, rule: BandRule) -> list:
     ``rule.forms``, without those of another model form."""
     own = fit.get_model().options()
     out = []
+    costs = [c for c in [fit.data.get("cost")] + [m.get("cost") for m in fit.ensemble or []
+                                                   if isinstance(m, Mapping)]
+             if isinstance(c, (int, float)) and math.isfinite(c) and c > 0]
     for f in fit.members():
         if not rule.forms and f.get_model().options() != own:
             continue
-        if member_weight(f) < MEMBER_WEIGHT_MIN:
+        if rule.cost_ratio is not None:
+            c = f.data.get("cost")
+            if costs and isinstance(c, (int, float)) and c > rule.cost_ratio * min(costs):
+                continue
+        elif member_weight(f) < MEMBER_WEIGHT_MIN:
             continue
         out.append(f)
     return out
@@ -170,12 +182,13 @@ def _envelope_band(row, model_name: str, softening: float | None = None
     return out
 
 
-def run_members(pred, fit, grid, options: dict, *, forms: bool = True) -> tuple:
-    """``(members, values, batches)``: the ensemble's members of :func:`with_band` run
-    on the rows' grid, ``values[i, row, metric]`` (the best fit first)."""
+def run_members(pred, fit, grid, options: dict, *, rule: BandRule | None = None) -> tuple:
+    """``(members, values, batches)``: the ensemble's members of :func:`with_band`
+    (under ``rule``'s choice of members) run on the rows' grid, ``values[i, row,
+    metric]`` (the best fit first)."""
     from . import sweep
 
-    members = _members(fit, BandRule(forms=forms))
+    members = _members(fit, rule or BandRule())
     grid_points = [(m, v) for m, v in grid]
     values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
     for j, r in enumerate(pred.rows):
@@ -212,7 +225,7 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
     points = calibration_points(fit)
     kappa = (form_coefficient(fit.model, fit.model_options) if rule.coefficient is None
              else float(rule.coefficient))
-    members, values, batches = runs or run_members(pred, fit, grid, options, forms=rule.forms)
+    members, values, batches = runs or run_members(pred, fit, grid, options, rule=rule)
     if not members and not points and not rule.envelope:
         return pred
     rows = []

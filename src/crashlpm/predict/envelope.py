@@ -35,8 +35,9 @@ between two limits:
   has one: a crushed structure is never stiffer in loading than its
   elastic spring-back; a rigid block, ``k`` infinite, for a model without
   one), ``E = F d + k d^2 / 2``: the crush ends ``d_lo`` past ``X``;
-- **softest**: the structure folds at a fraction :data:`SOFTENING` of the
-  tested level, ``E = SOFTENING F d``: ``d_hi = E / (SOFTENING F)``.
+- **softest**: the structure goes on at the tested level, or folds at a
+  fraction :data:`SOFTENING` of it, ``E = SOFTENING F d``: ``d_hi = E /
+  (SOFTENING F)``.
 
 ``F`` is the mean loading force of the run over the last
 :data:`EDGE_SPAN` of the tested crush (a table's nodes may zig-zag). The
@@ -60,10 +61,12 @@ __all__ = ["FRONT", "SOFTENING", "EDGE_SPAN", "EnvelopeTerm", "front_crush", "te
 
 #: the front of a car against the barrier
 FRONT = "front"
-#: the softest continuation beyond the tested crush: the force falls to this fraction of
-#: the tested level (chosen on the validation family's "choose" subset: docs/validation.md,
-#: "Beyond the tested crush")
-SOFTENING = 0.5
+#: the softest continuation beyond the tested crush: the force holds this fraction of the
+#: tested level (1: a plateau of the last tested force). Chosen on the validation family's
+#: "choose" subset (docs/validation.md, "Beyond the tested crush"): with the allowance's
+#: coefficient the plateau holds every choose reference, one test or two; a softening to
+#: 0.5 widened the one-test bands' median from 10.2 to 11.6 cm and covered nothing more
+SOFTENING = 1.0
 #: the tested force level is the mean over this last fraction of the tested crush
 EDGE_SPAN = 0.2
 #: a crush within this of the tested one (relative) counts as inside
