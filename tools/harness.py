@@ -14,7 +14,8 @@ and multi-test fits run here as soon as crashlpm has them:
 
 A model is written ``NAME[:KEY=VALUE,...]``: keys that are calibration
 options (:data:`FIT_KEYS`) go to the fit, the others are model options
-(``kelvin-piecewise:unloading=plastic,breakpoints=3``). ``damping_max=C``
+(``kelvin-piecewise:unloading=plastic,breakpoints=3``); ``forms=true`` fits the
+ensemble's other model forms too (:mod:`crashlpm.calibrate.forms`). ``damping_max=C``
 bounds every damping parameter ``c``, ``c1``, ``c2``, ... of the model to
 ``[0, C]`` N s/m (the "best configuration" of the earlier single-reference
 study was ``damping_max=3000`` with plastic unloading). ``channel2=2`` gives
@@ -37,7 +38,7 @@ from pathlib import Path
 
 #: calibration options a model spec may carry (the rest are model options)
 FIT_KEYS = ("optimizer", "objective", "window", "filter", "scheme", "free_line_ends",
-            "damping_max", "channel2", "ensemble")
+            "damping_max", "channel2", "ensemble", "forms")
 SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
 #: the calibration configurations: name -> speeds of the calibration tests, km/h
 CONFIGS = {"1@56": (56.0,), "2@48+64": (48.0, 64.0), "3@40+56+72": (40.0, 56.0, 72.0)}
@@ -149,6 +150,9 @@ def _api_fit_one(test: TestFile, spec: ModelSpec, seed: int, settings: dict | No
 def _fit_kwargs(spec: ModelSpec, model) -> dict:
     """The spec's calibration options, ``damping_max`` turned into bounds."""
     fit = dict(spec.fit)
+    forms = fit.pop("forms", None)
+    if forms is not None and fit.get("ensemble", True) is not False:
+        fit["ensemble"] = {"forms": bool(forms)}  # the ensemble's other model forms
     c_max = fit.pop("damping_max", None)
     if c_max is not None:
         fit["bounds"] = {p.name: (0.0, float(c_max)) for p in model.specs
@@ -207,6 +211,8 @@ def _cli_fit(tests, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
     for k, v in spec.options.items():
         args += ["--option", f"{k}={_fmt(v)}"]
     fit = dict(spec.fit)
+    if fit.pop("forms", None):
+        raise NotAvailable("crashlpm fit has no option for the ensemble's other model forms")
     if "damping_max" in fit:
         bounds = _fit_kwargs(spec, _model(spec, len(tests)))["bounds"]
         del fit["damping_max"]

@@ -211,3 +211,42 @@ def test_kappa_table_counts_the_band_at_each_scanned_coefficient():
     row = next(line for line in table.splitlines() if "| choose |" in line)
     assert row.endswith("| 3/5, 2.0 cm | 5/5, 3.0 cm |")
     assert validation_summary.kappa_table([_fake_result()]) == ""
+
+
+def test_forms_in_a_model_spec_ask_the_ensemble_for_the_other_model_forms():
+    from harness import _fit_kwargs
+
+    from crashlpm.models import get_model
+
+    spec = ModelSpec.parse("front-structure:forms=true")
+    assert spec.fit == {"forms": True} and spec.options == {}
+    assert _fit_kwargs(spec, get_model("front-structure")) == {"ensemble": {"forms": True}}
+    off = ModelSpec.parse("front-structure:forms=true,ensemble=false")
+    assert _fit_kwargs(off, get_model("front-structure")) == {"ensemble": False}
+
+
+def test_band_scan_recomputes_the_bands_of_a_kept_fit_under_each_rule():
+    from harness import band_scan
+
+    from crashlpm.predict import predict
+    from crashlpm.predict.band import BandRule
+
+    k, m = 1.0e6, 1500.0
+    fit = {"model": "kelvin-linear", "parameters": {"k": k, "c": 0.0}, "mass_kg": m,
+           "speed_kmh": 56.0,
+           "ensemble": [{"parameters": {"k": 0.9 * k, "c": 0.0}, "cost": 1.0,
+                         "origin": "hand"}]}
+    truths = {v: {"max_crush_m": v / 3.6 * math.sqrt(m / k)} for v in SPEEDS_KMH}
+    rules = {"all": BandRule(), "no envelope": BandRule(envelope=False)}
+    out = band_scan(fit, SPEEDS_KMH, rules, truths)
+    want = predict(fit, speeds_kmh=list(SPEEDS_KMH)).rows
+    for cell, row in zip(out["all"], want):
+        lo, hi = row.band["max_crush_m"]
+        assert cell["max_crush_m"]["low"] == pytest.approx(lo)
+        assert cell["max_crush_m"]["high"] == pytest.approx(hi)
+        assert cell["max_crush_m"]["inside"]  # the truth is the best set's own crush
+        assert cell["envelope"] == row.envelope
+    # beyond the tested crush the envelope widens the band; inside it changes nothing
+    for a, b in zip(out["all"], out["no envelope"]):
+        wa, wb = a["max_crush_m"]["width"], b["max_crush_m"]["width"]
+        assert wa > wb if a["envelope"] == "outside" else wa == pytest.approx(wb)
