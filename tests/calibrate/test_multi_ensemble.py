@@ -98,9 +98,12 @@ def test_band_is_the_closed_form_range_over_the_ensemble_and_orders_low_central_
     assert p.ensemble_size == 2
     for r in p.rows:
         v0 = r.speed_kmh / 3.6
-        lo, hi = r.band["max_crush_m"]
+        lo, hi = r.band_ensemble["max_crush_m"]
         assert lo == pytest.approx(v0 * math.sqrt(M / 1.3e6), rel=2e-5)
         assert hi == pytest.approx(v0 * math.sqrt(M / 0.8e6), rel=2e-5)
+        # the band is that range, and beyond the tested crush also the continuations there
+        blo, bhi = r.band["max_crush_m"]
+        assert (blo, bhi) == (lo, hi) if r.envelope == "inside" else blo <= lo <= hi <= bhi
         for key, (lo, hi) in r.band.items():
             c = r.metrics[key]
             if lo is not None and math.isfinite(c):
@@ -114,7 +117,7 @@ def test_a_band_of_cm_wider_than_5_cm_is_a_warning_naming_a_second_test():
     wide = _hand_fit([0.8e6, 1.3e6]).predict(speeds_kmh=[40.0, 72.0])
     assert any("band of Cm is wider than 5 cm" in w and "second test" in w
                for w in wide.warnings)
-    narrow = _hand_fit([0.99e6, 1.01e6]).predict(speeds_kmh=[40.0, 72.0])
+    narrow = _hand_fit([0.99e6, 1.01e6]).predict(speeds_kmh=[40.0, 48.0])
     assert not any("band of Cm" in w for w in narrow.warnings)
     assert narrow.to_dict()["rows"][0]["band"]["max_crush_m"][1] > 0
 

@@ -44,7 +44,10 @@ def test_json_has_the_contract_keys_and_closed_form_numbers(tmp_path, capsys):
         "40 km/h at 1200 kg; 72 km/h at 1200 kg; 40 km/h at 1500 kg; 72 km/h at 1500 kg: "
         "speed outside the calibrated range (54.32-57.68 km/h)",
         "40 km/h at 1200 kg; 56 km/h at 1200 kg; 72 km/h at 1200 kg: "
-        "mass outside the calibrated range (1455-1545 kg)"]
+        "mass outside the calibrated range (1455-1545 kg)",
+        "72 km/h at 1200 kg; 72 km/h at 1500 kg: crush up to 17.21 cm beyond the largest "
+        "crush of the calibration tests: outside the tested envelope, the structure there is "
+        "unknown"]
     assert sum("mass 1200 kg" in w for r in doc["rows"] for w in r["warnings"]) == 3
 
 
@@ -69,6 +72,7 @@ def test_csv_holds_the_rows_of_the_json(tmp_path, capsys):
     assert [c["unphysical"] for c in rows] == ["0", "0", "0", "1", "1"]
     assert "clamped at zero" in rows[4]["warnings"]
     assert rows[4]["extrapolated_ends"] == "x3 v3"
+    assert [c["envelope"] for c in rows] == [j["envelope"] for j in doc["rows"]]
     assert not list(out_csv.parent.glob(".*.tmp"))   # atomic write left no temp file
 
 

@@ -37,7 +37,7 @@ _FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated"
 #: columns of the CSV file (``mass2_kg``/``speed2_kmh`` only for two-body models)
 CSV_COLUMNS = ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *_METRICS, "restitution",
                "asi_class", "model_crush_m", "model_crush_time_s", "calibration_point", *_FLAGS,
-               "extrapolated_ends", "warnings")
+               "extrapolated_ends", "envelope", "warnings")
 
 
 def parse_list(text: str, *, name: str) -> list[float]:
@@ -192,7 +192,9 @@ def csv_text(prediction) -> str:
     for r in prediction.rows:
         d = r.to_dict()
         d.update(r.flags)
-        d["extrapolated_ends"] = " ".join(r.extrapolated)
+        # the line ends run past; beyond the tested crush is the envelope column's
+        d["extrapolated_ends"] = " ".join(e for e in r.extrapolated if e != "crush")
+        d["envelope"] = r.envelope
         d["warnings"] = " | ".join(r.warnings)
         for k, (lo, hi) in (r.band or {}).items():
             d[f"{k}_low"], d[f"{k}_high"] = lo, hi
