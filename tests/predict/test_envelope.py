@@ -49,6 +49,7 @@ def test_rows_past_the_tested_crush_say_so_by_how_much_and_mark_the_table():
     (w,) = [w for w in out.warnings if "beyond the largest crush" in w]
     assert f"{100 * beyond:.1f} cm beyond" in w
     assert any("beyond the largest crush of the calibration tests" in g for g in p.warnings)
+    assert p.to_dict()["tested_crush_m"] == p.tested_crush_m == crush_of_tests(_spring())
     d = out.to_dict()
     assert d["envelope"] == "outside" and d["extrapolated"] == ["crush"]
     assert d["envelope_fronts"]["front"]["beyond_m"] == pytest.approx(beyond, rel=5e-3)

@@ -179,6 +179,10 @@ class Prediction:
         Parameter sets behind the rows' ``band`` (0: no band).
     member_batches : tuple
         The ensemble members' responses, one batch each (for plots).
+    tested_crush_m : dict
+        ``{front: m}``: each front's largest crush over the calibration
+        tests, the edge of the tested envelope the rows' ``envelope``
+        compares with (:func:`crashlpm.predict.envelope.tested_crush`).
     """
 
     model: str
@@ -200,6 +204,7 @@ class Prediction:
     batch: Any = field(default=None, repr=False)
     ensemble_size: int = 0
     member_batches: tuple = field(default=(), repr=False)
+    tested_crush_m: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -229,4 +234,5 @@ class Prediction:
             "notes": list(self.notes),
             "source": self.source,
             "ensemble_size": self.ensemble_size,
+            "tested_crush_m": dict(self.tested_crush_m),
         }

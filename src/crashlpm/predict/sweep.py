@@ -306,7 +306,8 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         calibrated_range=dict(fi.calibrated_range), extrapolation=rule,
         calibration_extrapolation=fi.extrapolation, scheme=scheme, dt_s=float(dt),
         duration_s=float(duration), rows=tuple(rows), warnings=tuple(warnings),
-        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch)
+        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch,
+        tested_crush_m=tested)
     if band and fi.ensemble:
         from .band import with_band
 
