@@ -45,7 +45,9 @@ def test_fixture_header_fields():
 
 def test_fixture_channel_table():
     test = read_ev5(EV5_FIXTURE)
-    assert [c.number for c in test.channels] == [1, 2, 3, 4]
+    # the barrier's one force cell (4) gives the barrier force channel 0
+    assert [c.number for c in test.channels] == [1, 2, 3, 4, 0]
+    assert test.info("BARRIER_FX").number == 0 and test.info(0).quantity == "force"
     one = test.info(1)
     assert (one.sensor, one.location, one.axis, one.source_unit) == ("AC", "VECG", "XG", "G'S")
     assert (one.quantity, one.unit, one.vehicle, one.status) == ("acceleration", "m/s2", 1, "AM")
@@ -228,12 +230,13 @@ def test_v10146_missing_channels_reported(v10146):
     for n in (45, 46, 91, 92):
         assert sum(f"channel {n} " in w for w in test.warnings) == 1
         assert test.info(n).file is None and test.info(n).status == "NO"
-    # the barrier's 528 load-cell channels (vehicle 0) are not in the export:
-    # one note for the group, not in the table
-    assert [c.number for c in test.channels] == list(range(1, 107))
-    (group,) = test.metadata["channels_not_exported"]
-    assert group["vehicle"] == 0 and group["channels"] == list(range(107, 635))
-    assert len(test.warnings) == 5 and "528 channels of the barrier" in test.warnings[0]
+    # the barrier's 528 load-cell channels (vehicle 0) are all in the table, and
+    # their total force is channel 0; the cells left out are the last two warnings
+    assert [c.number for c in test.channels] == list(range(1, 635)) + [0]
+    assert test.metadata["channels_not_exported"] == []
+    assert len(test.warnings) == 6
+    assert "347" in test.warnings[4] and "500" in test.warnings[4]
+    assert "channel 109" in test.warnings[5] and "moment" in test.warnings[5]
 
 
 @pytest.mark.data

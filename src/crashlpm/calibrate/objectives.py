@@ -49,6 +49,12 @@ fit of an elastic test ended at cost 0.070 and missed its own Cm by 8 cm
 force nodes); with 1 cm it ends at 0.032 and misses Cm by 2.6 cm, its set 3 mm
 (docs/validation.md, linear-kelvin).
 
+Table roughness. A model with a tabulated force (the front structure with
+``smoothing`` > 0) adds its roughness term to every objective, on the same
+scale as the permanent-set term (:meth:`Objective.term_scale`); the
+calibration problem adds it (:mod:`crashlpm.calibrate.problem`), since it
+depends on the parameters alone, not on the run.
+
 Sets whose simulation went non-finite or diverged cost ``inf`` (a penalty,
 never an exception inside a population).
 """
@@ -184,12 +190,18 @@ class Objective:
             "a": np.maximum((w * reference.a**2).sum(axis=1), tiny),
         }
 
+    def term_scale(self, norms) -> float:
+        """Scale of a dimensionless term added to this objective's cost (the
+        permanent set, a model's table roughness): 1 for ``nsse``/``mix``,
+        whose terms are normalised, the test's own ``sum |a|`` over the window
+        for ``sae-accel``, whose cost is a raw sum."""
+        return float(norms["sae"][0]) if self.name == "sae-accel" else 1.0
+
     def permanent_set_cost(self, xp, static_crush_m: float, norms) -> np.ndarray:
         """The permanent-set term of each set (see the module docstring)."""
         w = self.resolved_weights()["xp"]
         rel = (np.asarray(xp, dtype=float) - static_crush_m) / max(static_crush_m, XP_SCALE_M)
-        scale = float(norms["sae"][0]) if self.name == "sae-accel" else 1.0
-        return w * scale * rel * rel
+        return w * self.term_scale(norms) * rel * rel
 
     def cost(self, terms, norms: dict[str, np.ndarray], *,
              static_crush_m: float | None = None) -> np.ndarray:

@@ -240,11 +240,11 @@ class Problem:
         t0 = time.perf_counter()
         every = bool(ok.all())
         if every or ok.any():
-            terms = self.model.objective(self.space.decode(Z if every else Z[ok]),
-                                         self.reference, **self.sim)
+            P = self.space.decode(Z if every else Z[ok])
+            terms = self.model.objective(P, self.reference, **self.sim)
             c = np.asarray(self.objective.cost(terms, self.norms,
                                                static_crush_m=self.static_crush_m),
-                           dtype=float)
+                           dtype=float) + self.roughness_cost(P)
             c = np.where(np.isnan(c), np.inf, c)
             if every:
                 costs = c
@@ -260,8 +260,26 @@ class Problem:
 
     def parameter_cost(self, P) -> np.ndarray:
         """Costs of parameter sets (not box points), not counted."""
-        terms = self.model.objective(np.atleast_2d(P), self.reference, **self.sim)
-        return self.objective.cost(terms, self.norms, static_crush_m=self.static_crush_m)
+        P = np.atleast_2d(P)
+        terms = self.model.objective(P, self.reference, **self.sim)
+        return (self.objective.cost(terms, self.norms, static_crush_m=self.static_crush_m)
+                + self.roughness_cost(P))
+
+    def _roughness_rows(self, P) -> np.ndarray | None:
+        """The model's roughness residual rows of parameter sets ``P``, scaled as the
+        objective scales its other terms (None for a model without the term)."""
+        rows = getattr(self.model, "roughness_rows", None)
+        R = None if rows is None else rows(P)
+        if R is None:
+            return None
+        return np.sqrt(self.objective.term_scale(self.norms)) * R
+
+    def roughness_cost(self, P) -> np.ndarray:
+        """The roughness term of each parameter set (0 for a model without one;
+        :meth:`crashlpm.models.front.FrontStructureModel.roughness_rows`)."""
+        P = np.atleast_2d(P)
+        R = self._roughness_rows(P)
+        return np.zeros(P.shape[0]) if R is None else (R * R).sum(axis=1)
 
     def _residual_rows(self) -> tuple[int, slice | None, dict]:
         """The bodies, the window's samples as one slice (None when the bodies' windows
@@ -309,6 +327,9 @@ class Problem:
             w = self.objective.permanent_set_cost(np.ones(1) + self.static_crush_m,
                                                   self.static_crush_m, self.norms)[0]
             parts.append((np.sqrt(w) * (xp - self.static_crush_m))[:, None])
+        rough = self._roughness_rows(P)
+        if rough is not None:
+            parts.append(rough)
         R = finite_residuals(np.concatenate(parts, axis=1), res.diverged | ~ok)
         self.counters.count(res, ~ok)
         seconds = time.perf_counter() - t0

@@ -26,6 +26,11 @@ A channel listed without a file stays in the table (``file=None``) with a
 warning. When *no* channel of a test object has a file (NHTSA exports often
 leave out the barrier's load cells), that object's channels are left out of
 the table instead, with one warning and ``metadata["channels_not_exported"]``.
+
+A load-cell barrier (vehicle 0, cells of sensor type ``LC``) gets one more
+channel, number 0 and code ``BARRIER_FX``: the sum of its normal-force
+cells, positive in compression (:mod:`crashlpm.io.loadcell`; the cells
+left out, failed or mislabelled, are warnings of the test).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from dataclasses import replace
 
 from ..errors import FormatError
 from .ev5_header import Ev5Header, ev5_unit, parse_ev5
+from .loadcell import with_barrier_force
 from .test import Channel, ChannelInfo, CrashTest
 from .text import locate_file, parse_table, read_text, to_si
 
@@ -69,7 +75,8 @@ def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
         ``format="ev5"``. Channels listed without a file have ``file=None``
         and one warning each; a test object none of whose channels has a
         file is left out of the table (one warning, and
-        ``metadata["channels_not_exported"]``).
+        ``metadata["channels_not_exported"]``). A load-cell barrier's total
+        force is channel 0 (``BARRIER_FX``).
 
     Raises
     ------
@@ -142,7 +149,7 @@ def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
     metadata["channels_not_exported"] = [
         {"vehicle": v, "channels": numbers} for v, numbers in omitted.items()
     ]
-    return CrashTest(
+    test = CrashTest(
         source=str(path),
         format="ev5",
         test_id=header.test_id,
@@ -155,6 +162,8 @@ def read_ev5(path: str | os.PathLike[str]) -> CrashTest:
         warnings=tuple(warnings),
         _loader=load,
     )
+    # a load-cell barrier's total force as one more channel (0, BARRIER_FX)
+    return with_barrier_force(test)
 
 
 

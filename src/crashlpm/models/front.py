@@ -57,6 +57,24 @@ the rate law leaves. Tests at two or more speeds identify it; from one test
 the rate parameters are free within their bounds and only the product
 matters (see docs/calibration.md).
 
+Table roughness (``smoothing=``). A force table fitted to an accelerometer
+takes up what the sensor adds: on NHTSA test 10146 the floor accelerometer
+rings at about 60 to 100 Hz, which at the crush rate of the first 60 ms
+(10 to 15 m/s) is one period every 10 to 25 cm, two to four of the table's
+6.3 cm segments, and an unsmoothed 12-segment fit alternated between its
+nodes (f4 to f7: 170, 49, 253, 42 kN). A crushing front does not: its force
+rises and falls with the folds of its rails over a few centimetres, which
+a table of this spacing averages, and with its parts (bumper, rails,
+engine, firewall) over tens of centimetres. ``smoothing = w`` adds to the
+calibration cost ``w`` times the mean square of the table's second
+differences over its mean force, ``w mean_i ((f(i-1) - 2 f(i) + f(i+1)) /
+fbar)^2`` (:meth:`FrontStructureModel.roughness_rows`): a straight or
+gently curved table costs nothing, a zig-zag of the table's own size costs
+``w`` times about 4. It changes the calibration only; a simulation reads
+the nodes as they are. ``crashlpm fit`` gives the front structure the
+strength chosen on the validation family (``FIT_DEFAULTS``,
+docs/validation.md, "Table roughness"); the model's own default is 0.
+
 The kernel is the single-mass one of :mod:`crashlpm.models.kernel_sdof`
 with the stiffness line read as a force (``plastic`` 2, 3 and 4 for the
 line, power and two-line unloading): one compiled signature for every
@@ -77,7 +95,7 @@ from .engine import Prepared
 from .engine_sdof import contact_limits, run_sdof
 from .params import ParameterSpec
 
-__all__ = ["FrontStructureModel", "RATE_LAWS", "UNLOADING_CURVES", "front_specs",
+__all__ = ["FrontStructureModel", "RATE_LAWS", "roughness", "UNLOADING_CURVES", "front_specs",
            "unloading_energy_factor"]
 
 #: rate laws of the front structure
@@ -110,6 +128,20 @@ def unloading_energy_factor(curve: str, q, tail: float = TAIL_FRACTION) -> np.nd
     if curve == "power":
         return q / (q + 1.0)
     raise InputError(f"unknown unloading curve {curve!r} (expected {', '.join(UNLOADING_CURVES)})")
+
+
+def roughness(forces) -> np.ndarray:
+    """Second differences of force tables over each table's mean force, shape
+    ``(n_sets, n - 1)`` for tables ``(n_sets, n + 1)`` (N): the residual rows of
+    the roughness term, before its weight (0 for a table of fewer than three
+    nodes or of zero mean)."""
+    f = np.atleast_2d(np.asarray(forces, dtype=float))
+    if f.shape[1] < 3:
+        return np.zeros((f.shape[0], 0))
+    fbar = np.abs(f).mean(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d2 = np.diff(f, n=2, axis=1) / fbar[:, None]
+    return np.where(fbar[:, None] > 0, d2, 0.0)
 
 
 def front_specs(segments: int, rate: str | None,
@@ -163,12 +195,17 @@ class FrontStructureModel(Model):
     unloading_curve : {"line", "bilinear", "power"}
         Unloading curve, see the module docstring (a curve other than the
         line adds the parameter ``ku_shape``).
+    smoothing : float
+        Weight ``w >= 0`` of the table's roughness in a calibration's cost
+        (module docstring, "Table roughness"; 0: none). A simulation does
+        not read it.
     """
 
     segments: int = 12
     rate: str | None = "cowper-symonds"
     contact: str = "compression"
     unloading_curve: str = "line"
+    smoothing: float = 0.0
     _specs: tuple[ParameterSpec, ...] = field(init=False, repr=False)
 
     body_names: ClassVar[tuple[str, ...]] = ("vehicle",)
@@ -188,6 +225,11 @@ class FrontStructureModel(Model):
         if self.unloading_curve not in UNLOADING_CURVES:
             raise InputError(f"unknown unloading_curve {self.unloading_curve!r} (expected "
                              f"{', '.join(UNLOADING_CURVES)})")
+        w = self.smoothing
+        if isinstance(w, bool) or not isinstance(w, (int, float, np.floating, np.integer)) \
+                or not np.isfinite(w) or w < 0:
+            raise InputError(f"smoothing must be a finite number >= 0, got {w!r}")
+        object.__setattr__(self, "smoothing", float(w))
         object.__setattr__(self, "_specs", front_specs(int(self.segments), self.rate,
                                                        self.unloading_curve))
 
@@ -203,7 +245,20 @@ class FrontStructureModel(Model):
         out = {"segments": int(self.segments), "rate": self.rate, "contact": self.contact}
         if self.unloading_curve != "line":
             out["unloading_curve"] = self.unloading_curve
+        if self.smoothing > 0:
+            out["smoothing"] = self.smoothing
         return out
+
+    def roughness_rows(self, P) -> np.ndarray | None:
+        """Residual rows of the table's roughness term, ``(n_sets, n - 1)``:
+        ``sqrt(w / (n - 1))`` times :func:`roughness`, so that their sum of
+        squares is the term ``w mean_i (d2_i / fbar)^2``; None when
+        ``smoothing`` is 0 (no term)."""
+        n = int(self.segments)
+        if self.smoothing <= 0 or n < 2:
+            return None
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        return np.sqrt(self.smoothing / (n - 1)) * roughness(P[:, :n + 1])
 
     def _shape(self, P) -> np.ndarray:
         """The unloading shape ``q`` of each set (1 for the line)."""

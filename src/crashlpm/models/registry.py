@@ -47,7 +47,7 @@ MODEL_OPTIONS: dict[str, tuple[str, ...]] = {
     "kelvin-linear": ("contact", "unloading"),
     "kelvin-cubic": ("contact", "unloading"),
     "kelvin-piecewise": ("breakpoints", "contact", "unloading"),
-    "front-structure": ("segments", "rate", "contact", "unloading_curve"),
+    "front-structure": ("segments", "rate", "contact", "unloading_curve", "smoothing"),
     "occupant": ("variant", "breakpoints", "slack_m", "slack_rule", "contact", "unloading",
                  "segments", "rate"),
     "two-vehicle": ("variant", "breakpoints", "contact"),

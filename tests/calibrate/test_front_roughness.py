@@ -1,0 +1,119 @@
+"""The front structure's table roughness: the term as derived, in the cost and the
+least-squares residuals alike, and a ringing sensor that no longer zig-zags the table."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from crashlpm.calibrate import calibrate
+from crashlpm.calibrate.objectives import Objective
+from crashlpm.calibrate.problem import Problem
+from crashlpm.calibrate.space import ParameterSpace
+from crashlpm.errors import InputError
+from crashlpm.models import get_model, model_from_dict
+from crashlpm.models.front import roughness
+from crashlpm.models.objective import Reference
+from crashlpm.signals.integrate import integrate
+
+calibrate = functools.partial(calibrate, ensemble=False)
+
+M, V0 = 1500.0, 56.0 / 3.6
+T = np.arange(1501) * 1.0e-4
+
+
+def _table(model, forces, x_end, ku):
+    n = model.segments
+    p = {f"f{i}": float(f) for i, f in enumerate(forces)}
+    p.update({f"x{n}": x_end, "ku": ku})
+    return p
+
+
+def test_roughness_is_zero_on_a_line_and_derived_on_a_zigzag():
+    assert np.allclose(roughness(np.linspace(1e5, 4e5, 9)), 0.0)
+    # 1, 0, 1, 0, 1: mean 0.6, second differences +-2, so +-2 / 0.6
+    r = roughness([1.0, 0.0, 1.0, 0.0, 1.0])
+    assert r == pytest.approx(np.array([[2.0, -2.0, 2.0]]) / 0.6)
+    # a parabola's second differences are constant: 2 a h^2 over the mean
+    x = np.arange(7.0)
+    f = 1e5 + 3e3 * x**2
+    assert roughness(f) == pytest.approx(np.full((1, 5), 6e3 / f.mean()))
+    assert roughness([[0.0, 0.0, 0.0]]) == pytest.approx(np.zeros((1, 1)))
+
+
+def test_the_option_is_checked_recorded_and_leaves_the_simulation_alone():
+    for bad in (-1.0, float("nan"), "0.1", True):
+        with pytest.raises(InputError, match="smoothing"):
+            get_model("front-structure", smoothing=bad)
+    plain = get_model("front-structure", segments=4, rate=None)
+    smooth = get_model("front-structure", segments=4, rate=None, smoothing=0.05)
+    assert "smoothing" not in plain.options() and smooth.options()["smoothing"] == 0.05
+    p = _table(plain, [1e5, 2.6e5, 1.8e5, 3.4e5, 4.6e5], 0.62, 3e6)
+    again = model_from_dict({"model": "front-structure", "model_options": smooth.options(),
+                             "parameters": p})
+    assert again == smooth
+    a = plain.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    b = smooth.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    assert np.array_equal(a.a, b.a)
+    assert plain.roughness_rows(plain.vector(p)) is None
+
+
+@pytest.mark.parametrize("objective", ["nsse", "sae-accel"])
+def test_the_cost_and_the_residuals_carry_the_same_term(objective):
+    """cost(w) - cost(0) = w * scale * mean (d2 / fbar)^2, and the residual rows
+    that least squares sees add exactly that sum of squares."""
+    w = 0.02
+    forces = [1e5, 2.6e5, 1.8e5, 3.4e5, 4.6e5]
+    plain = get_model("front-structure", segments=4, rate=None)
+    smooth = get_model("front-structure", segments=4, rate=None, smoothing=w)
+    p = _table(plain, forces, 0.62, 3e6)
+    r = plain.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    ref = Reference.from_arrays(T, a=r.a * 1.01, v=r.v, x=r.x)
+    obj = Objective(objective)
+    sim = {"mass_kg": M, "speed_mps": V0}
+    probs = [Problem(m, ref, ParameterSpace(m.specs), obj, sim) for m in (plain, smooth)]
+    P = plain.vector(p)[None]
+    term = probs[1].parameter_cost(P)[0] - probs[0].parameter_cost(P)[0]
+    scale = obj.term_scale(probs[0].norms)
+    d2 = roughness(forces)[0]
+    assert term == pytest.approx(w * scale * np.mean(d2**2), rel=1e-9)
+    z = probs[0].space.encode(P)
+    R0, R1 = probs[0].residuals(z), probs[1].residuals(z)
+    assert R1.shape[1] == R0.shape[1] + 3
+    assert (R1[0, -3:] ** 2).sum() == pytest.approx(term, rel=1e-9)
+    assert probs[1].cost(z)[0] - probs[0].cost(z)[0] == pytest.approx(term, rel=1e-9)
+
+
+def _ringing_test():
+    """A smooth rising table (rate-free) whose accelerometer rings: a damped 90 Hz
+    mode of 4 g excited at contact, as a floor sensor adds to the body's pulse."""
+    model = get_model("front-structure", segments=8, rate=None)
+    x_end = 0.7
+    forces = np.linspace(1.5e5, 4.2e5, 9)
+    p = _table(model, forces, x_end, 2e7)
+    r = model.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    p[f"x{model.segments}"] = float(r.max_crush_m)
+    r = model.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    ring = 4.0 * 9.80665 * np.exp(-T / 0.05) * np.sin(2 * np.pi * 90.0 * T)
+    kin = integrate(T, r.a + ring, v0=V0)
+    return p, forces, kin
+
+
+@pytest.mark.slow
+def test_a_ringing_sensor_zigzags_an_unsmoothed_table_and_not_a_smoothed_one():
+    p, forces, kin = _ringing_test()
+    out = {}
+    for w in (0.0, 0.03):
+        model = get_model("front-structure", segments=8, rate=None, smoothing=w)
+        res = calibrate(kin, model, mass_kg=M, speed_mps=V0, optimizer="de+lsq", seed=0)
+        f = np.array([res.parameters[f"f{i}"] for i in range(9)])
+        out[w] = (float(np.sqrt(np.mean(roughness(f) ** 2))),
+                  float(np.sqrt(np.mean((f - forces) ** 2)) / forces.mean()),
+                  res.metrics_model["max_crush_m"])
+    (rough0, err0, _cm0), (rough1, err1, cm1) = out[0.0], out[0.03]
+    assert rough0 > 0.15          # the table took up the ringing
+    assert rough1 < 0.5 * rough0  # the smoothed one much less
+    assert err1 < err0            # and is nearer the true table
+    assert cm1 == pytest.approx(p["x8"], abs=0.01)

@@ -1,0 +1,122 @@
+"""A load-cell barrier read as the test's total barrier force: cells chosen by quantity
+and unit, failed cells left out and named, the sum exact on a synthetic EV5 test, and
+NHTSA test 10146's wall against its car."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from crashlpm.errors import ChannelError
+from crashlpm.io.ev5 import read_ev5
+from crashlpm.io.loadcell import BARRIER_CODE, barrier_cells, barrier_force
+
+DT = 1e-4
+T = np.round(np.arange(-100, 1000) * DT, 6)
+
+_HEAD = """# Source: crashlpm synthetic EV5 fixture - Test Number: 99002
+# Date: <1/1/2024>
+----- EV5 -----
+----- TEST -----
+V5|SYNTHETIC SEDAN INTO LOAD-CELL BARRIER|READER TEST|01/JAN/2024|CLPM|NONE|CLPM-2|NCA|VTB|CON|DRY|20|OTH|OTH|56.0|0|0|0|7|SYNTHETIC
+----- VEHICLE -----
+1|99|01|2024||4S|SYNTH00000000002|4CIF|2.0|AF|1500|1400|2700|4800|1800|1200|UN|UNK|P||0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|56.0|0|0|DE|NA|NA|300|350|400|400|350|300|12FDEW2|1260|0|400|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|0|
+----- BARRIER -----
+R|LCB|0|0|LOAD CELL BARRIER
+----- INSTRUMENTATION -----
+"""
+_ROW = "{veh}|{n}|{sensor}|NA|{loc}|{axis}|SEC|{unit}|3000|MFG: SYNTH|01/JAN/2024|100|1|56.0|-100|999|100|AM|P|{desc}\n"
+#: (channel, sensor, location, axis, unit, description, values)
+_SHAPE = np.where(T >= 0, np.sin(np.pi * np.clip(T, 0, 0.08) / 0.08), 0.0)
+CELLS = [
+    (1, "AC", "VECG", "XG", "G'S", "VEHICLE CG X", -30.0 * _SHAPE),
+    (2, "LC", "LC0101", "XG", "NWT", "BARRIER A-01 Fx", -2.0e5 * _SHAPE + 150.0),
+    (3, "LC", "LC0101", "YG", "NWM", "BARRIER A-01 My", 900.0 * _SHAPE),
+    # a moment labelled with the force axis, as channel 109 of NHTSA test 10146
+    (4, "LC", "LC0101", "XG", "NWM", "BARRIER A-01 Mz", 5.0e4 * _SHAPE),
+    (5, "LC", "LC0102", "XG", "NWT", "BARRIER A-02 Fx", -1.0e5 * _SHAPE ** 2 - 40.0),
+    # a cell that failed: its file holds noise
+    (6, "LC", "LC0103", "XG", "NWT", "BARRIER A-03 Fx: No valid data",
+     np.random.default_rng(0).normal(0.0, 3.0e4, T.size)),
+    (7, "LC", "LC0104", "XG", "NWT", "BARRIER A-04 Fx", -5.0e4 * _SHAPE),
+]
+
+
+@pytest.fixture
+def lcb(tmp_path):
+    folder = tmp_path / "v99002"
+    folder.mkdir()
+    rows = "".join(_ROW.format(veh=1 if s == "AC" else 0, n=n, sensor=s, loc=loc, axis=ax,
+                               unit=u, desc=d) for n, s, loc, ax, u, d, _ in CELLS)
+    (folder / "v99002.EV5").write_text(_HEAD + rows + "----- END -----\n")
+    for n, *_rest, y in CELLS:
+        if n == 7:
+            continue   # listed without a file
+        (folder / f"v99002.{n:03d}").write_text(
+            "".join(f"{t:.6f}\t{v:.6f}\n" for t, v in zip(T, y)))
+    return folder
+
+
+def test_cells_are_chosen_by_quantity_and_unit_and_the_left_out_named(lcb):
+    test = read_ev5(lcb)
+    usable, failed, not_forces = barrier_cells(test)
+    assert [c.number for c in usable] == [2, 5]
+    assert [n for n, _ in failed] == [6, 7]
+    assert "No valid data" in failed[0][1] and "no data file" in failed[1][1]
+    assert [n for n, _ in not_forces] == [4] and "moment" in not_forces[0][1]
+    notes = [w for w in test.warnings if w.startswith("barrier:")]
+    assert len(notes) == 2 and "channel 6" in notes[0] and "channel 7" in notes[0]
+    assert "channel 4" in notes[1]
+
+
+def test_the_sum_is_the_good_cells_with_their_bias_removed_positive_in_compression(lcb):
+    test = read_ev5(lcb)
+    bf = barrier_force(test, cfc=None)
+    expected = 2.0e5 * _SHAPE + 1.0e5 * _SHAPE ** 2   # biases 150 N and -40 N removed
+    assert bf.cells == (2, 5) and bf.cfc is None
+    np.testing.assert_allclose(bf.force_n, expected, atol=1e-5)
+    assert bf.peak_n == pytest.approx(3.0e5, rel=1e-3)
+    ch = test.channel(BARRIER_CODE)
+    assert ch.info.number == 0 and ch.unit == "N"
+    # the channel is filtered at CFC 60: the same peak within the filter's rounding
+    assert ch.values.max() == pytest.approx(3.0e5, rel=0.01)
+    np.testing.assert_allclose(ch.values, barrier_force(test).force_n)
+
+
+def test_a_barrier_without_usable_cells_is_one_clear_error(lcb):
+    text = (lcb / "v99002.EV5").read_text()
+    for n in (2, 5):
+        text = text.replace(f"BARRIER A-0{n - 1 if n == 2 else 2} Fx\n",
+                            f"BARRIER A-0{n - 1 if n == 2 else 2} Fx: No valid data\n")
+    (lcb / "v99002.EV5").write_text(text)
+    test = read_ev5(lcb)
+    assert all(c.number != 0 for c in test.channels)
+    with pytest.raises(ChannelError, match="no usable force cell"):
+        barrier_force(test)
+
+
+@pytest.mark.data
+def test_v10146_wall_force_against_its_car(v10146):
+    """174 Fx cells (347 and 500 failed, 109 a moment): the peak is about 680 kN,
+    and the wall's work over the car's crush (channel 93 integrated twice) a bit
+    above the car's kinetic energy."""
+    from crashlpm.signals.conditioning import remove_bias
+    from crashlpm.signals.filters import cfc_filter
+    from crashlpm.signals.integrate import integrate
+
+    test = read_ev5(v10146)
+    bf = barrier_force(test)
+    assert len(bf.cells) == 174 and [n for n, _ in bf.failed] == [347, 500]
+    assert [n for n, _ in bf.not_forces] == [109]
+    assert bf.peak_n == pytest.approx(680e3, rel=0.02)
+    ch = test.channel(93)
+    a, _ = remove_bias(ch.time, ch.values)
+    a = cfc_filter(a, cfc=60, time=ch.time)
+    on = ch.time >= 0
+    k = integrate(ch.time[on], a[on], v0=57.09 / 3.6)
+    after = bf.time >= 0
+    x = np.interp(bf.time[after], k.t, k.x)
+    im = int(np.argmax(x))
+    work = np.trapezoid(bf.force_n[after][:im + 1], x[:im + 1])
+    kinetic = 0.5 * 1719.0 * (57.09 / 3.6) ** 2
+    assert 1.0 < work / kinetic < 1.3
