@@ -134,6 +134,14 @@ _DECLARED = (
     _m("engine_strike_time_s", "time the engine strikes", "engine strike", "s", kinds=_MODEL),
     _m("crush_share_m", "own share of the mutual crush", "own crush", "m", kinds=_MODEL),
     _m("energy_absorbed_j", "energy absorbed by the front", "energy", "J", kinds=_MODEL),
+    # of a front-structure run to its largest crush (crashlpm.models.front_energy)
+    _m("crush_work_j", "crush work to the max crush", "crush work", "J", kinds=_MODEL),
+    _m("table_crush_work_j", "force table's crush work", "table work", "J", kinds=_MODEL),
+    _m("rate_crush_work_j", "rate law's crush work", "rate work", "J", kinds=_MODEL),
+    _m("rate_work_share", "rate law's share of the crush work", "rate share", "-",
+       (0.0, 1.0), kinds=_MODEL),
+    _m("rate_factor_at_impact", "rate factor at the impact speed", "rate factor", "-",
+       (1.0, _INF), kinds=_MODEL),
     # of a dummy's torso against its vehicle
     _m("excursion_m", "excursion relative to the vehicle", "excursion", "m", kinds=_DUMMY_TORSO),
     _m("excursion_time_s", "time of the excursion", "t of excursion", "s", kinds=_DUMMY_TORSO),

@@ -31,16 +31,19 @@ def _table(model, forces, x_end, ku):
     return p
 
 
-def test_roughness_is_zero_on_a_line_and_derived_on_a_zigzag():
+def test_roughness_is_zero_on_lines_curves_and_corners_and_derived_on_a_zigzag():
     assert np.allclose(roughness(np.linspace(1e5, 4e5, 9)), 0.0)
-    # 1, 0, 1, 0, 1: mean 0.6, second differences +-2, so +-2 / 0.6
-    r = roughness([1.0, 0.0, 1.0, 0.0, 1.0])
-    assert r == pytest.approx(np.array([[2.0, -2.0, 2.0]]) / 0.6)
-    # a parabola's second differences are constant: 2 a h^2 over the mean
     x = np.arange(7.0)
-    f = 1e5 + 3e3 * x**2
-    assert roughness(f) == pytest.approx(np.full((1, 5), 6e3 / f.mean()))
-    assert roughness([[0.0, 0.0, 0.0]]) == pytest.approx(np.zeros((1, 1)))
+    assert np.allclose(roughness(1e5 + 3e3 * x**2), 0.0)          # bends one way
+    assert np.allclose(roughness([1e5, 2e5, 3e5, 3e5, 3e5, 3e5]), 0.0)  # one corner
+    assert np.allclose(roughness([2e5, 2e5, 2e5, 9e5, 16e5]), 0.0)    # a firewall
+    # 1, 0, 1, 0, 1: mean 0.6, second differences 2, -2, 2: sqrt(4) / 0.6 per pair
+    r = roughness([1.0, 0.0, 1.0, 0.0, 1.0])
+    assert r == pytest.approx(np.array([[2.0, 2.0]]) / 0.6)
+    # one node pulled down by d: second differences d, -2d, d
+    r = roughness([3.0, 3.0, 3.0 - 0.5, 3.0, 3.0])
+    assert r == pytest.approx(np.array([[1.0, 1.0]]) * np.sqrt(0.5 * 1.0) / 2.9)
+    assert roughness([[0.0, 0.0, 0.0, 0.0, 0.0]]) == pytest.approx(np.zeros((1, 2)))
 
 
 def test_the_option_is_checked_recorded_and_leaves_the_simulation_alone():
@@ -62,10 +65,10 @@ def test_the_option_is_checked_recorded_and_leaves_the_simulation_alone():
 
 @pytest.mark.parametrize("objective", ["nsse", "sae-accel"])
 def test_the_cost_and_the_residuals_carry_the_same_term(objective):
-    """cost(w) - cost(0) = w * scale * mean (d2 / fbar)^2, and the residual rows
+    """cost(w) - cost(0) = w * scale * mean(roughness^2), and the residual rows
     that least squares sees add exactly that sum of squares."""
     w = 0.02
-    forces = [1e5, 2.6e5, 1.8e5, 3.4e5, 4.6e5]
+    forces = [1e5, 2.6e5, 1.8e5, 3.4e5, 2.9e5]
     plain = get_model("front-structure", segments=4, rate=None)
     smooth = get_model("front-structure", segments=4, rate=None, smoothing=w)
     p = _table(plain, forces, 0.62, 3e6)
@@ -77,12 +80,12 @@ def test_the_cost_and_the_residuals_carry_the_same_term(objective):
     P = plain.vector(p)[None]
     term = probs[1].parameter_cost(P)[0] - probs[0].parameter_cost(P)[0]
     scale = obj.term_scale(probs[0].norms)
-    d2 = roughness(forces)[0]
-    assert term == pytest.approx(w * scale * np.mean(d2**2), rel=1e-9)
+    r = roughness(forces)[0]
+    assert term > 0 and term == pytest.approx(w * scale * np.mean(r**2), rel=1e-9)
     z = probs[0].space.encode(P)
     R0, R1 = probs[0].residuals(z), probs[1].residuals(z)
-    assert R1.shape[1] == R0.shape[1] + 3
-    assert (R1[0, -3:] ** 2).sum() == pytest.approx(term, rel=1e-9)
+    assert R1.shape[1] == R0.shape[1] + 2
+    assert (R1[0, -2:] ** 2).sum() == pytest.approx(term, rel=1e-9)
     assert probs[1].cost(z)[0] - probs[0].cost(z)[0] == pytest.approx(term, rel=1e-9)
 
 

@@ -276,19 +276,9 @@ def _quality(k: Kinematics, full, win) -> dict[str, Any] | None:
 def _warnings(space: ParameterSpace, params: Mapping[str, float], status: int,
               termination: str) -> list[str]:
     """What a user should know about the search: parameters at a bound, a stopped search."""
-    out = []
-    sd = space.to_dict()
-    for name, (lo, hi) in sd["bounds"].items():
-        v = params[name]
-        if sd["scales"].get(name) == "log" and lo > 0 and v > 0:  # 0.1 % of the decades
-            lo, hi, v = math.log(lo), math.log(hi), math.log(v)
-        tol = 1e-3 * (hi - lo)
-        side = "lower" if v - lo <= tol else "upper" if hi - v <= tol else None
-        v, lo, hi = params[name], *sd["bounds"][name]
-        if side:
-            out.append(f"parameter {name} = {v:.4g} is at its {side} bound "
-                       f"({lo if side == 'lower' else hi:.4g}): the best value may lie "
-                       "beyond the search range; widen its bounds")
+    from .guards import bound_warnings
+
+    out = bound_warnings(space, params)
     if status == 1:
         out.append(f"the optimizer stopped at its limit ({termination}) before its "
                    "convergence test passed: more generations or iterations may lower the cost")

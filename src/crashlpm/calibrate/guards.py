@@ -8,6 +8,12 @@ than any finite cost it could be compared with. :func:`_usable` makes sure
 the answer of a run is a point with a finite cost: the optimizer's own, or the
 best finite point it evaluated, or a :class:`~crashlpm.errors.CalibrationError`
 that says how many sets were penalised and why.
+
+:func:`bound_warnings` is what a fit says of a parameter that ended on a
+bound of its search: the bound the search spanned (a log-scale floor, not a
+declared 0), and for a bound that is deliberate (a reason in the model's
+declaration, :class:`~crashlpm.models.params.ParameterSpec`) or the floor of
+a damping, why it is there instead of advice to widen it.
 """
 
 from __future__ import annotations
@@ -18,10 +24,62 @@ import numpy as np
 
 from ..errors import CalibrationError
 
-__all__ = ["PENALTY"]
+__all__ = ["PENALTY", "bound_warnings", "at_bound"]
 
 #: the cost an optimizer library sees for a penalised set
 PENALTY = 1e30
+
+
+#: why a damping's lower bound is above zero, for models that give no reason of their own
+DAMPING_FLOOR_REASON = ("a damping's search starts above zero (a log scale cannot reach 0) "
+                        "at a value a crash pulse cannot tell from none: the test shows no "
+                        "viscous force")
+
+
+def at_bound(value: float, lo: float, hi: float, *, log: bool) -> str | None:
+    """``"lower"``/``"upper"`` when ``value`` is within 0.1 % of its search range (of
+    its decades, on a log scale) of that bound, else None."""
+    v, a, b = float(value), float(lo), float(hi)
+    if log and a > 0 and v > 0:
+        v, a, b = math.log(v), math.log(a), math.log(b)
+    tol = 1e-3 * (b - a)
+    if v - a <= tol:
+        return "lower"
+    if b - v <= tol:
+        return "upper"
+    return None
+
+
+def bound_warnings(space, params) -> list[str]:
+    """One line per searched parameter at a bound of its search (see the module).
+
+    Parameters
+    ----------
+    space : crashlpm.calibrate.space.ParameterSpace
+    params : mapping
+        The fit's parameters, ``{name: value}`` (SI).
+    """
+    specs = {s.name: s for s in space.specs}
+    scales = space.to_dict()["scales"]
+    out = []
+    for name, (lo, hi) in space.search_bounds().items():
+        v = float(params[name])
+        side = at_bound(v, lo, hi, log=scales.get(name) == "log")
+        if side is None:
+            continue
+        spec = specs[name]
+        bound = lo if side == "lower" else hi
+        unit = "" if spec.unit in ("1", "") else f" {spec.unit}"
+        head = f"parameter {name} = {v:.4g}{unit} is at its {side} bound ({bound:.4g}{unit})"
+        reason = spec.lower_reason if side == "lower" else spec.upper_reason
+        if not reason and side == "lower" and spec.kind == "damping":
+            reason = DAMPING_FLOOR_REASON
+        if reason:
+            out.append(f"{head}; the default bound is deliberate: {reason}")
+        else:
+            out.append(f"{head}: the best value may lie beyond the search range; widen its "
+                       "bounds")
+    return out
 
 
 def _finite(costs: np.ndarray) -> np.ndarray:

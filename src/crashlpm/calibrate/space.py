@@ -264,6 +264,20 @@ class ParameterSpace:
                 Z[:, k] = np.where(b > a, (p - a) / np.where(b > a, b - a, 1.0), 0.5)
         return np.clip(Z, 0.0, 1.0)
 
+    def search_bounds(self) -> dict[str, tuple[float, float]]:
+        """``{name: (lower, upper)}`` the search actually spans, of each searched
+        parameter: a log-scaled lower bound of 0 is the floor ``upper * 1e-4``
+        the search starts from (the declared 0 cannot be reached on a log
+        scale), a breakpoint's upper bound the one given (the order may hold it
+        lower, point by point)."""
+        out = {}
+        for v in self._vars:
+            lo = v.lo
+            if v.scale == "log" and not lo > 0:
+                lo = v.hi * 1e-4
+            out[self.names[v.index]] = (float(lo), float(v.hi))
+        return out
+
     def as_dict(self, vector) -> dict[str, float]:
         return {n: float(x) for n, x in zip(self.names, np.asarray(vector, dtype=float))}
 
@@ -271,6 +285,7 @@ class ParameterSpace:
         return {
             "free": list(self.free_names),
             "fixed": dict(self.fixed),
-            "bounds": {self.names[v.index]: [float(v.lo), float(v.hi)] for v in self._vars},
+            # the bounds the search spans (a log-scale floor instead of a declared 0)
+            "bounds": {k: list(b) for k, b in self.search_bounds().items()},
             "scales": {self.names[v.index]: v.scale for v in self._vars},
         }

@@ -66,11 +66,15 @@ nodes (f4 to f7: 170, 49, 253, 42 kN). A crushing front does not: its force
 rises and falls with the folds of its rails over a few centimetres, which
 a table of this spacing averages, and with its parts (bumper, rails,
 engine, firewall) over tens of centimetres. ``smoothing = w`` adds to the
-calibration cost ``w`` times the mean square of the table's second
-differences over its mean force, ``w mean_i ((f(i-1) - 2 f(i) + f(i+1)) /
-fbar)^2`` (:meth:`FrontStructureModel.roughness_rows`): a straight or
-gently curved table costs nothing, a zig-zag of the table's own size costs
-``w`` times about 4. It changes the calibration only; a simulation reads
+calibration cost ``w`` times the table's zig-zag: the mean over
+neighbouring second differences ``d2_i = f(i-1) - 2 f(i) + f(i+1)`` of
+``max(0, -d2_i d2_(i+1)) / fbar^2`` (``fbar`` the table's mean force;
+:func:`roughness`). Only alternation costs: a line, a curve that bends one
+way and a single corner (the engine meeting the barrier, a firewall) cost
+nothing, so the term does not round the corners the structure has. (A
+penalty on the second differences themselves did, and moved the
+predictions beyond the tested crush by centimetres on the validation
+references, docs/validation.md.) It changes the calibration only; a simulation reads
 the nodes as they are. ``crashlpm fit`` gives the front structure the
 strength chosen on the validation family (``FIT_DEFAULTS``,
 docs/validation.md, "Table roughness"); the model's own default is 0.
@@ -93,89 +97,27 @@ from .base import Model
 from .elements import ElementCoefficients
 from .engine import Prepared
 from .engine_sdof import contact_limits, run_sdof
+from .front_params import (
+    BOUND_REASONS,
+    RATE_LAWS,
+    SHAPE_MAX,
+    SHAPE_TYPICAL,
+    TAIL_FRACTION,
+    UNLOADING_CURVES,
+    front_specs,
+    roughness,
+    unloading_energy_factor,
+)
 from .params import ParameterSpec
 
 __all__ = ["FrontStructureModel", "RATE_LAWS", "roughness", "UNLOADING_CURVES", "front_specs",
-           "unloading_energy_factor"]
+           "unloading_energy_factor", "BOUND_REASONS", "SHAPE_MAX", "SHAPE_TYPICAL",
+           "TAIL_FRACTION"]
 
-#: rate laws of the front structure
-RATE_LAWS = (None, "cowper-symonds", "viscous", "cowper-symonds+viscous")
-#: unloading curves of the front structure and their kernel codes (``plastic``)
-UNLOADING_CURVES = {"line": 2, "power": 3, "bilinear": 4}
-#: force at which the ``bilinear`` unloading turns from the steep line to its tail,
-#: a fraction of the force at the largest crush: a low tail (on NHTSA test 10146
-#: the pulse after its separation is within +-20 kN of zero, 5 % of the 420 kN at
-#: Cm), yet one a barrier force of a millionth of its peak tells from zero
-TAIL_FRACTION = 0.005
 #: speed (fraction of v0) at which the Cowper-Symonds tangent damping is taken for
 #: the step guard: its slope is infinite at v = 0 for p > 1, but only over the
 #: one or two steps around the turn, where the force is bounded
 _RATE_GUARD_SPEED = 0.01
-#: upper bound and typical value of the unloading shape ``ku_shape``
-SHAPE_MAX = 100.0
-SHAPE_TYPICAL = 5.0
-
-
-def unloading_energy_factor(curve: str, q, tail: float = TAIL_FRACTION) -> np.ndarray:
-    """Energy an unloading curve gives back from ``(xm, Fm)`` to its set, in units
-    of ``Fm^2 / ku``: ``1/2`` for the line, ``(1 + b (q - 1)) / 2`` for the
-    two lines (``b = tail``), ``q / (q + 1)`` for the power law."""
-    q = np.asarray(q, dtype=float)
-    if curve == "line":
-        return np.full_like(q, 0.5)
-    if curve == "bilinear":
-        return 0.5 * (1.0 + tail * (q - 1.0))
-    if curve == "power":
-        return q / (q + 1.0)
-    raise InputError(f"unknown unloading curve {curve!r} (expected {', '.join(UNLOADING_CURVES)})")
-
-
-def roughness(forces) -> np.ndarray:
-    """Second differences of force tables over each table's mean force, shape
-    ``(n_sets, n - 1)`` for tables ``(n_sets, n + 1)`` (N): the residual rows of
-    the roughness term, before its weight (0 for a table of fewer than three
-    nodes or of zero mean)."""
-    f = np.atleast_2d(np.asarray(forces, dtype=float))
-    if f.shape[1] < 3:
-        return np.zeros((f.shape[0], 0))
-    fbar = np.abs(f).mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d2 = np.diff(f, n=2, axis=1) / fbar[:, None]
-    return np.where(fbar[:, None] > 0, d2, 0.0)
-
-
-def front_specs(segments: int, rate: str | None,
-                unloading_curve: str = "line") -> tuple[ParameterSpec, ...]:
-    """Parameters of a front structure with ``segments`` segments, rate law ``rate``
-    and an unloading curve (``ku_shape`` last for a curve other than the line)."""
-    n = int(segments)
-    specs = [ParameterSpec(f"f{i}", "N", 0.0, 3.0e6, 1.0e5 + 3.0e5 * i / n,
-                           f"crush force at crush {i}/{n} x{n}", "force") for i in range(n + 1)]
-    specs.append(ParameterSpec(
-        f"x{n}", "m", 0.05, 1.5, 0.7,
-        "crush of the last force node, end of the crush range (Cm at calibration)",
-        "breakpoint_crush", end_of="max_crush", positive=True))
-    specs.append(ParameterSpec("ku", "N/m", 1.0e4, 1.0e8, 2.0e6,
-                               "unloading (and reloading) stiffness of the crushed structure",
-                               "stiffness", positive=True))
-    if rate in ("cowper-symonds", "cowper-symonds+viscous"):
-        specs += [
-            ParameterSpec("rate_c", "m/s", 0.1, 1.0e4, 50.0,
-                          "Cowper-Symonds rate constant C: factor 1 + (v/C)^(1/p)", "rate",
-                          positive=True),
-            ParameterSpec("rate_p", "1", 1.0, 10.0, 4.0,
-                          "Cowper-Symonds exponent p (>= 1)", "ratio", positive=True),
-        ]
-    if rate in ("viscous", "cowper-symonds+viscous"):
-        specs.append(ParameterSpec("c", "N*s/m", 0.0, 1.0e6, 5.0e3,
-                                   "viscous damping of the crushing structure", "damping"))
-    if unloading_curve != "line":
-        specs.append(ParameterSpec(
-            "ku_shape", "1", 1.0, SHAPE_MAX, SHAPE_TYPICAL,
-            "recovery of the unloading over the line's Fm / ku (>= 1; 1: the line)",
-            "ratio", positive=True))
-    return tuple(specs)
-
 
 @dataclass(frozen=True)
 class FrontStructureModel(Model):
@@ -250,15 +192,16 @@ class FrontStructureModel(Model):
         return out
 
     def roughness_rows(self, P) -> np.ndarray | None:
-        """Residual rows of the table's roughness term, ``(n_sets, n - 1)``:
-        ``sqrt(w / (n - 1))`` times :func:`roughness`, so that their sum of
-        squares is the term ``w mean_i (d2_i / fbar)^2``; None when
-        ``smoothing`` is 0 (no term)."""
+        """Residual rows of the table's roughness term, ``(n_sets, n - 2)``:
+        ``sqrt(w / (n - 2))`` times :func:`roughness`, so that their sum of
+        squares is the term ``w mean_i max(0, -d2_i d2_(i+1)) / fbar^2``; None
+        when ``smoothing`` is 0 (no term) or the table has fewer than four
+        nodes."""
         n = int(self.segments)
-        if self.smoothing <= 0 or n < 2:
+        if self.smoothing <= 0 or n < 3:
             return None
         P = np.atleast_2d(np.asarray(P, dtype=float))
-        return np.sqrt(self.smoothing / (n - 1)) * roughness(P[:, :n + 1])
+        return np.sqrt(self.smoothing / (n - 2)) * roughness(P[:, :n + 1])
 
     def _shape(self, P) -> np.ndarray:
         """The unloading shape ``q`` of each set (1 for the line)."""

@@ -60,6 +60,11 @@ class ParameterSpec:
         of a piecewise line, set from the calibration test (Cm or v0).
     positive : bool
         Whether the value must be > 0 (breakpoints, ratios) rather than >= 0.
+    lower_reason, upper_reason : str
+        Where the default calibration bound on that side comes from, when it
+        is deliberate (physics or the literature rather than a search range);
+        a fit whose value ends on that bound says why instead of advising to
+        widen it (:func:`crashlpm.calibrate.guards.bound_warnings`).
     """
 
     name: str
@@ -71,6 +76,8 @@ class ParameterSpec:
     kind: str
     end_of: str | None = None
     positive: bool = False
+    lower_reason: str = ""
+    upper_reason: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -188,7 +195,6 @@ def _line_specs(prefix, y, u, y_unit, u_unit, y_upper, u_upper, y_typical, u_end
             f"{what} {at} " + (f"at the end of the {force} line ({end} at calibration)"
                                if last else f"breakpoint {i + 1}"),
             breakpoint, end_of=end_of if last else None, positive=True))
-    return tuple(specs)
     return tuple(specs)
 
 
