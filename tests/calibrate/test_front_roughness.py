@@ -90,22 +90,22 @@ def test_the_cost_and_the_residuals_carry_the_same_term(objective):
 
 
 def _ringing_test():
-    """A smooth rising table (rate-free) whose accelerometer rings: a damped 90 Hz
-    mode of 4 g excited at contact, as a floor sensor adds to the body's pulse."""
+    """A smooth rising table (rate-free) measured on a vibrating floor: a decaying
+    55 Hz mode of 6 g, whose period in crush (about 0.17 m at 9 m/s) is two of the
+    table's eight segments, so that a table taking it up alternates node by node."""
     model = get_model("front-structure", segments=8, rate=None)
-    x_end = 0.7
     forces = np.linspace(1.5e5, 4.2e5, 9)
-    p = _table(model, forces, x_end, 2e7)
+    p = _table(model, forces, 0.7, 2e7)
     r = model.simulate(p, time=T, mass_kg=M, speed_mps=V0)
     p[f"x{model.segments}"] = float(r.max_crush_m)
     r = model.simulate(p, time=T, mass_kg=M, speed_mps=V0)
-    ring = 4.0 * 9.80665 * np.exp(-T / 0.05) * np.sin(2 * np.pi * 90.0 * T)
+    ring = 6.0 * 9.80665 * np.exp(-T / 0.08) * np.sin(2 * np.pi * 55.0 * T)
     kin = integrate(T, r.a + ring, v0=V0)
     return p, forces, kin
 
 
 @pytest.mark.slow
-def test_a_ringing_sensor_zigzags_an_unsmoothed_table_and_not_a_smoothed_one():
+def test_a_vibrating_floor_zigzags_an_unsmoothed_table_and_less_a_smoothed_one():
     p, forces, kin = _ringing_test()
     out = {}
     for w in (0.0, 0.03):
@@ -116,7 +116,7 @@ def test_a_ringing_sensor_zigzags_an_unsmoothed_table_and_not_a_smoothed_one():
                   float(np.sqrt(np.mean((f - forces) ** 2)) / forces.mean()),
                   res.metrics_model["max_crush_m"])
     (rough0, err0, _cm0), (rough1, err1, cm1) = out[0.0], out[0.03]
-    assert rough0 > 0.15          # the table took up the ringing
-    assert rough1 < 0.5 * rough0  # the smoothed one much less
-    assert err1 < err0            # and is nearer the true table
+    assert rough0 > 0.4             # the table took up the floor's vibration (0.72)
+    assert rough1 < 0.5 * rough0    # the smoothed one much less (0.26)
+    assert err1 < 0.75 * err0       # and is nearer the true table (12 % against 21 %)
     assert cm1 == pytest.approx(p["x8"], abs=0.01)

@@ -120,3 +120,94 @@ def test_v10146_wall_force_against_its_car(v10146):
     work = np.trapezoid(bf.force_n[after][:im + 1], x[:im + 1])
     kinetic = 0.5 * 1719.0 * (57.09 / 3.6) ** 2
     assert 1.0 < work / kinetic < 1.3
+
+
+# -- the report's comparison of a fit with the wall ------------------------------------
+
+def _fit_of(folder, accel_mps2):
+    """A hand-written fit of the synthetic test: a front structure, and the test pulse
+    as a fit keeps it (the channel integrated from contact at 56 km/h)."""
+    from crashlpm.signals.integrate import integrate
+
+    on = T >= 0
+    k = integrate(T[on], accel_mps2[on], v0=56.0 / 3.6)
+    return {"model": "front-structure", "model_options": {"segments": 4, "rate": None},
+            "parameters": {"f0": 1e5, "f1": 2e5, "f2": 3e5, "f3": 3e5, "f4": 3e5,
+                           "x4": 0.6, "ku": 2e7},
+            "mass_kg": 1500.0, "speed_kmh": 56.0,
+            "test_pulse": {"t_s": k.t.tolist(), "a_mps2": k.a.tolist(),
+                           "v_mps": k.v.tolist(), "x_m": k.x.tolist()},
+            "provenance": {"path": str(folder), "channel": 1}}
+
+
+def test_a_rigid_car_matches_its_wall_and_the_section_says_so(lcb):
+    """An accelerometer whose -m a is the wall's force: R^2 of -m a against the wall
+    near 1 over the crush, the work over the crush the kinetic energy given up."""
+    from crashlpm.report.figures import close
+    from crashlpm.report.loadcell import compare_load_cells, load_cell_section
+
+    wall = 2.0e5 * _SHAPE + 1.0e5 * _SHAPE ** 2
+    fit = _fit_of(lcb, -wall / 1500.0)
+    cmp = compare_load_cells(fit)
+    assert cmp is not None and cmp.cells == 2
+    assert cmp.r2_accel > 0.99
+    assert cmp.wall_peak_n == pytest.approx(3.0e5, rel=0.01)
+    on = T >= 0
+    v = 56.0 / 3.6 - np.concatenate([[0.0], np.cumsum(0.5 * (wall[on][1:] + wall[on][:-1])
+                                                      * DT / 1500.0)])
+    given_up = 0.5 * 1500.0 * (v[0] ** 2 - v[np.argmin(np.abs(v))] ** 2)
+    assert cmp.wall_work_j == pytest.approx(min(given_up, cmp.kinetic_j), rel=0.03)
+    assert np.isfinite(cmp.r2_model) and cmp.iso18571 is not None
+    sec = load_cell_section(fit)
+    try:
+        assert "load-cell barrier" in sec.html and "channel 6" in sec.html
+        assert len(sec.figure.axes[0].lines) == 3
+    finally:
+        close(sec.figure)
+
+
+def test_a_test_without_a_load_cell_barrier_has_no_comparison(tmp_path):
+    from crashlpm.report.loadcell import compare_load_cells
+
+    fit = _fit_of(tmp_path / "nowhere", -1e3 * _SHAPE)
+    assert compare_load_cells(fit) is None
+
+
+#: the default fit of NHTSA test 10146's channel 93 (crashlpm fit, seed 0, before the
+#: front structure had a roughness term): its table alternates with the floor's pulse
+V10146_FIT = {"f0": 5196.04, "f1": 24219.6, "f2": 57929.7, "f3": 174087.0, "f4": 169875.0,
+              "f5": 48902.0, "f6": 253210.0, "f7": 41712.3, "f8": 134091.0, "f9": 275325.0,
+              "f10": 164645.0, "f11": 329657.0, "f12": 398469.0, "x12": 0.750545,
+              "ku": 19203600.0, "rate_c": 15.860294, "rate_p": 4.330881, "ku_shape": 9.92622}
+
+
+@pytest.mark.data
+def test_v10146_floor_and_fit_against_the_wall(v10146):
+    """The rear-floor accelerometer's -m a does not follow the wall between 0.38 and
+    0.55 m (the wall 580 to 680 kN, -m a down to about 100 kN), so neither does a
+    one-mass fit of it: R^2 over crush near 0 for both."""
+    from crashlpm.report.loadcell import compare_load_cells
+    from crashlpm.signals.conditioning import remove_bias
+    from crashlpm.signals.filters import cfc_filter
+    from crashlpm.signals.integrate import integrate
+
+    test = read_ev5(v10146)
+    ch = test.channel(93)
+    a, _ = remove_bias(ch.time, ch.values)
+    a = cfc_filter(a, cfc=60, time=ch.time)
+    on = ch.time >= 0
+    k = integrate(ch.time[on] - ch.time[on][0], a[on], v0=57.09 / 3.6)
+    fit = {"model": "front-structure",
+           "model_options": {"segments": 12, "rate": "cowper-symonds",
+                             "unloading_curve": "bilinear"},
+           "parameters": V10146_FIT, "mass_kg": 1719.0, "speed_kmh": 57.09,
+           "test_pulse": {"t_s": k.t.tolist(), "a_mps2": k.a.tolist(),
+                          "v_mps": k.v.tolist(), "x_m": k.x.tolist()},
+           "provenance": {"path": str(v10146), "channel": 93},
+           "iso18571": {"window_s": [0.0, 0.1124]}}
+    cmp = compare_load_cells(fit, test)
+    assert cmp.cells == 174 and cmp.wall_peak_n == pytest.approx(680e3, rel=0.02)
+    assert cmp.r2_accel < 0.2 and cmp.r2_model < 0.2
+    mid = (cmp.crush_m > 0.40) & (cmp.crush_m < 0.50)
+    assert cmp.wall_force_n[mid].min() > 550e3 and cmp.accel_force_n[mid].min() < 150e3
+    assert 1.0 < cmp.wall_work_j / cmp.kinetic_j < 1.3
