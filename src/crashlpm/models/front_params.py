@@ -78,8 +78,8 @@ BOUND_REASONS: dict[str, tuple[str, str]] = {
         "300 times the mean crush force over Cm: a spring-back of Cm / 300 at the mean "
         "force, a rigid unloading"),
     "rate_c": (
-        "C >= v0 holds the rate factor at the impact speed to at most 2, the top of what "
-        "a front's metals give (C = D L, a Cowper-Symonds D over a crushing zone L of 0.1 "
+        "C >= v0 holds the rate factor at the impact speed to at most 2, about what mild "
+        "steel, the most rate-sensitive metal of a car front, gives (C = D L, a Cowper-Symonds D over a crushing zone L of 0.1 "
         "to 0.5 m: mild steel, D = 40.4 /s and p = 5 in Jones 1989, 1.9 to 2.3 at 57 km/h; "
         "aluminium, 6500 /s and p = 4, 1.3 to 1.4); one test cannot tell a rate factor "
         "from a lower table, so from one test this bound, not the test, decides the split "
