@@ -120,3 +120,55 @@ def test_a_vibrating_floor_zigzags_an_unsmoothed_table_and_less_a_smoothed_one()
     assert rough1 < 0.5 * rough0    # the smoothed one much less (0.26)
     assert err1 < 0.75 * err0       # and is nearer the true table (12 % against 21 %)
     assert cm1 == pytest.approx(p["x8"], abs=0.01)
+
+
+# -- a measured barrier force as a target -------------------------------------------
+
+def _barrier_problem(w_b, tol=0.0, *, scale=1.0):
+    from crashlpm.calibrate.objectives import Objective as Obj
+
+    model = get_model("front-structure", segments=4, rate=None)
+    p = _table(model, [1e5, 2.6e5, 1.8e5, 3.4e5, 4.6e5], 0.62, 3e6)
+    r = model.simulate(p, time=T, mass_kg=M, speed_mps=V0)
+    ref = Reference.from_arrays(T, a=r.a, v=r.v, x=r.x)
+    obj = Obj("nsse", weights={"barrier": w_b, "barrier_tol": tol})
+    prob = Problem(model, ref, ParameterSpace(model.specs), obj,
+                   {"mass_kg": M, "speed_mps": V0}, barrier=(T, scale * r.force))
+    return model, p, r, prob
+
+
+def test_the_barrier_term_is_zero_on_the_wall_and_derived_off_it():
+    model, p, _r, prob = _barrier_problem(0.5)
+    P = model.vector(p)[None]
+    assert prob.barrier_cost(P)[0] == pytest.approx(0.0, abs=1e-20)
+    # a wall 10 % stronger than the model: the term is w (0.1)^2 sum F^2 / (1.1^2 sum F^2)
+    model, p, _r, prob = _barrier_problem(0.5, scale=1.1)
+    assert prob.barrier_cost(P)[0] == pytest.approx(0.5 * 0.1**2 / 1.1**2, rel=1e-9)
+    # with a tolerance of 5 % of the wall's peak the same miss costs less, and with
+    # 10 % (the miss is at most 0.1 F <= 0.1 max(1.1 F)) nothing
+    _, _, _, loose = _barrier_problem(0.5, tol=0.05, scale=1.1)
+    assert 0.0 < loose.barrier_cost(P)[0] < prob.barrier_cost(P)[0]
+    _, _, _, wide = _barrier_problem(0.5, tol=0.1, scale=1.1)
+    assert wide.barrier_cost(P)[0] == 0.0
+    # the cost and the residuals carry it alike
+    z = prob.space.encode(P)
+    base = prob.parameter_cost(P)[0] - prob.barrier_cost(P)[0]
+    assert prob.cost(z)[0] == pytest.approx(base + prob.barrier_cost(P)[0], rel=1e-9)
+    R = prob.residuals(z)
+    n = int(prob._mask[0].sum())
+    assert (R[0, -n:] ** 2).sum() == pytest.approx(prob.barrier_cost(P)[0], rel=1e-9)
+
+
+def test_a_barrier_target_without_its_weight_changes_nothing_and_is_not_recorded():
+    from crashlpm.calibrate.objectives import Objective as Obj
+
+    *_rest, prob = _barrier_problem(0.0, scale=1.3)
+    assert prob.barrier_n is None
+    assert "barrier" not in Obj("nsse").to_dict()["weights"]
+    assert Obj("nsse", weights={"barrier": 1.0}).to_dict()["weights"]["barrier_tol"] == 0.1
+    with pytest.raises(InputError, match="one-mass"):
+        body = get_model("body-engine")
+        Problem(body, Reference.from_arrays(T, a=np.zeros((2, T.size)), v=np.zeros((2, T.size)),
+                                            x=np.zeros((2, T.size))),
+                ParameterSpace(body.specs), Obj("nsse", weights={"barrier": 1.0}),
+                {"mass_kg": M, "speed_mps": V0}, barrier=(T, np.zeros(T.size)))

@@ -167,10 +167,28 @@ def test_a_rigid_car_matches_its_wall_and_the_section_says_so(lcb):
 
 
 def test_a_test_without_a_load_cell_barrier_has_no_comparison(tmp_path):
-    from crashlpm.report.loadcell import compare_load_cells
+    from crashlpm.report.loadcell import compare_load_cells, front_structure_section
 
     fit = _fit_of(tmp_path / "nowhere", -1e3 * _SHAPE)
     assert compare_load_cells(fit) is None
+    sec = front_structure_section(fit)   # the crush work alone
+    assert sec.figure is None and "force table" in sec.html and "load-cell" not in sec.html
+    kelvin = {"model": "kelvin-linear", "parameters": {"k": 4e5, "c": 1e4},
+              "mass_kg": 1500.0, "speed_kmh": 56.0}
+    assert front_structure_section(kelvin) is None
+
+
+def test_the_front_structure_section_has_the_crush_work_and_the_wall(lcb):
+    from crashlpm.report.figures import close
+    from crashlpm.report.loadcell import front_structure_section
+
+    sec = front_structure_section(_fit_of(lcb, -1e3 * _SHAPE))
+    try:
+        assert "rate law&#x27;s share of the crush work" in sec.html
+        assert "0 %" in sec.html     # a rate-free table does all the work
+        assert "load-cell barrier" in sec.html and sec.comparison.cells == 2
+    finally:
+        close(sec.figure)
 
 
 #: the default fit of NHTSA test 10146's channel 93 (crashlpm fit, seed 0, before the

@@ -71,3 +71,15 @@ def test_the_keys_are_declared_and_the_summary_line_reads_them():
                             "rate_factor_at_impact": 2.0})
     assert "216 kJ" in line and "114 kJ (53 %)" in line and "102 kJ (47 %" in line
     assert "2.00 at impact" in line
+
+
+def test_crush_work_of_runs_the_model_and_skips_other_models():
+    from crashlpm.models.front_energy import crush_work_of
+
+    model = get_model("front-structure", segments=4, rate=None)
+    F = 3.2e5
+    p = _table(model, [F] * 5, 1.0, 4e6)
+    w = crush_work_of(model, p, mass_kg=M, speed_mps=V0)
+    assert w.crush_work_j == pytest.approx(0.5 * M * V0**2, rel=2e-3)
+    assert crush_work_of(get_model("kelvin-linear"), {"k": 4e5, "c": 1e4}, mass_kg=M,
+                         speed_mps=V0) is None

@@ -55,6 +55,18 @@ scale as the permanent-set term (:meth:`Objective.term_scale`); the
 calibration problem adds it (:mod:`crashlpm.calibrate.problem`), since it
 depends on the parameters alone, not on the run.
 
+Measured barrier force. A test into a load-cell wall measured the force the
+front structure is (:mod:`crashlpm.io.loadcell`). With the weight
+``barrier`` > 0 and the wall's force given to the problem, every objective
+adds ``w_b sum e_i^2 / sum F_i^2`` over the window, with ``F_i`` the wall's
+force and ``e_i = max(0, |F_model,i - F_i| - tol max F)`` its miss beyond a
+tolerance ``tol`` (weight ``barrier_tol``, default
+:data:`BARRIER_TOLERANCE`): the wall and one floor accelerometer do not
+describe one rigid mass exactly (on NHTSA test 10146 the wall's work over the
+floor's crush is 1.16 times the kinetic energy), so the model is asked to
+stay within a band around the wall, not on it. On the same scale as the
+normalised terms (for ``sae-accel`` times the test's ``sum |a|``).
+
 Sets whose simulation went non-finite or diverged cost ``inf`` (a penalty,
 never an exception inside a population).
 """
@@ -68,7 +80,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["Objective", "OBJECTIVES", "WINDOWS", "XP_WEIGHT", "XP_SCALE_M", "resolve_window"]
+__all__ = ["Objective", "OBJECTIVES", "WINDOWS", "XP_WEIGHT", "XP_SCALE_M", "resolve_window",
+           "BARRIER_TOLERANCE", "WEIGHT_KEYS"]
 
 OBJECTIVES = ("sae-accel", "nsse", "mix")
 #: default weight of the permanent-set term (see the module docstring)
@@ -76,6 +89,10 @@ XP_WEIGHT = 0.01
 #: smallest scale of the permanent-set term, m: a static crush is measured to about a
 #: centimetre, so below that the term's error is taken relative to 1 cm (see the module)
 XP_SCALE_M = 0.01
+#: default tolerance of the barrier-force term, a fraction of the wall's peak force
+BARRIER_TOLERANCE = 0.1
+#: the weights an objective takes
+WEIGHT_KEYS = ("sae", "x", "v", "a", "xp", "barrier", "barrier_tol")
 #: named windows; a pair of times (s from contact) is accepted as well
 WINDOWS = ("contact-tm", "contact-end", "contact-rebound")
 
@@ -159,25 +176,41 @@ class Objective:
         if self.name not in OBJECTIVES:
             raise InputError(f"unknown objective {self.name!r}; expected {', '.join(OBJECTIVES)}")
         for k, w in self.weights.items():
-            if k not in ("sae", "x", "v", "a", "xp"):
-                raise InputError(f"unknown objective weight {k!r}; expected sae, x, v, a, xp")
+            if k not in WEIGHT_KEYS:
+                raise InputError(f"unknown objective weight {k!r}; expected "
+                                 f"{', '.join(WEIGHT_KEYS)}")
             if not (np.isfinite(w) and w >= 0):
                 raise InputError(f"objective weight {k} must be finite and >= 0, got {w!r}")
         w = self.resolved_weights()
-        if not any(v > 0 for k, v in w.items() if k != "xp"):
+        if not any(v > 0 for k, v in w.items() if k not in ("xp", "barrier_tol")):
             raise InputError("objective weights are all zero")
 
     def resolved_weights(self) -> dict[str, float]:
-        xp = float(self.weights.get("xp", XP_WEIGHT))
+        extra = {"xp": float(self.weights.get("xp", XP_WEIGHT)),
+                 "barrier": float(self.weights.get("barrier", 0.0)),
+                 "barrier_tol": float(self.weights.get("barrier_tol", BARRIER_TOLERANCE))}
         if self.name == "sae-accel":
-            return {"sae": 1.0, "x": 0.0, "v": 0.0, "a": 0.0, "xp": xp}
+            return {"sae": 1.0, "x": 0.0, "v": 0.0, "a": 0.0, **extra}
         if self.name == "nsse":
             return {"sae": 0.0, **{k: float(self.weights.get(k, 1.0)) for k in "xva"},
-                    "xp": xp}
+                    **extra}
         base = {"sae": 1.0, "x": 0.0, "v": 0.0, "a": 0.0}
         base.update({k: float(v) for k, v in self.weights.items()})
-        base["xp"] = xp
+        base.update(extra)
         return base
+
+    def barrier_rows(self, force_model, force_wall, mask, norms) -> np.ndarray:
+        """Residual rows of the barrier-force term, ``(n_sets, n_window)``: the
+        signed miss beyond the tolerance over the window, scaled so that their sum
+        of squares is the term (see the module docstring)."""
+        w = self.resolved_weights()
+        fw = np.asarray(force_wall, dtype=float)[mask]
+        fm = np.atleast_2d(np.asarray(force_model, dtype=float))[:, mask]
+        band = w["barrier_tol"] * float(np.max(np.abs(fw))) if fw.size else 0.0
+        d = fm - fw[None, :]
+        miss = np.sign(d) * np.maximum(np.abs(d) - band, 0.0)
+        scale = w["barrier"] * self.term_scale(norms) / max(float(np.sum(fw * fw)), 1e-300)
+        return np.sqrt(scale) * miss
 
     def norms(self, reference) -> dict[str, np.ndarray]:
         """Per-body normalisers of the test over the window."""
@@ -246,5 +279,8 @@ class Objective:
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "weights": self.resolved_weights(),
+        w = self.resolved_weights()
+        if not w["barrier"] > 0:  # no barrier target: the weights as before it existed
+            w = {k: v for k, v in w.items() if k not in ("barrier", "barrier_tol")}
+        return {"name": self.name, "weights": w,
                 "body_weights": None if self.body_weights is None else list(self.body_weights)}

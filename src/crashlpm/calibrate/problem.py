@@ -192,10 +192,16 @@ class Problem:
         The test's measured static crush, m: a target of the model's
         permanent set when the model unloads plastically (see
         :mod:`crashlpm.calibrate.objectives`).
+    barrier : (array_like, array_like), optional
+        The test's measured barrier force ``(t_s, force_n)``, time from
+        contact (a load-cell wall, :func:`crashlpm.io.loadcell.barrier_force`):
+        a target of a one-mass model's force with the objective weight
+        ``barrier`` (see :mod:`crashlpm.calibrate.objectives`).
     """
 
     def __init__(self, model, reference, space: ParameterSpace, objective: Objective,
-                 sim: dict[str, Any], *, static_crush_m: float | None = None) -> None:
+                 sim: dict[str, Any], *, static_crush_m: float | None = None,
+                 barrier=None) -> None:
         self.model = model
         self.reference = reference
         self.space = space
@@ -207,6 +213,7 @@ class Problem:
         self.uses_static_crush = bool(
             self.static_crush_m is not None and getattr(model, "unloading", None) == "plastic"
             and objective.resolved_weights()["xp"] > 0)
+        self.barrier_n = self._barrier_on_grid(barrier)
         self.counters = Counters()
         self._rw = objective.residual_weights(self.norms)
         self._mask = reference.weights > 0
@@ -217,6 +224,34 @@ class Problem:
     @property
     def dim(self) -> int:
         return self.space.dim
+
+    def _barrier_on_grid(self, barrier) -> np.ndarray | None:
+        """The measured barrier force on the reference's grid (0 outside its span),
+        or None when the objective does not use it."""
+        if barrier is None or not self.objective.resolved_weights()["barrier"] > 0:
+            return None
+        if len(getattr(self.model, "body_names", ())) != 1:
+            from ..errors import InputError
+
+            raise InputError(f"model {self.model.name!r}: a barrier-force target needs a "
+                             "one-mass barrier model (front-structure, kelvin-*)")
+        t, f = (np.asarray(q, dtype=float) for q in barrier)
+        return np.interp(self.reference.t, t, f, left=0.0, right=0.0)
+
+    def _barrier_term_rows(self, res) -> np.ndarray:
+        return self.objective.barrier_rows(res.force[:, 0], self.barrier_n, self._mask[0],
+                                           self.norms)
+
+    def barrier_cost(self, P) -> np.ndarray:
+        """The barrier-force term of each parameter set (0 without a measured
+        barrier force or its weight): one full run per set."""
+        P = np.atleast_2d(P)
+        if self.barrier_n is None:
+            return np.zeros(P.shape[0])
+        res = self.model.simulate_batch(P, time=self.reference.t, step_check="flag",
+                                        **self.sim)
+        R = self._barrier_term_rows(res)
+        return np.where(np.isfinite(R).all(axis=1), (R * R).sum(axis=1), np.inf)
 
     def _record(self, Z: np.ndarray, costs: np.ndarray, seconds: float) -> None:
         c = self.counters
@@ -245,6 +280,8 @@ class Problem:
             c = np.asarray(self.objective.cost(terms, self.norms,
                                                static_crush_m=self.static_crush_m),
                            dtype=float) + self.roughness_cost(P)
+            if self.barrier_n is not None:
+                c = c + self.barrier_cost(P)
             c = np.where(np.isnan(c), np.inf, c)
             if every:
                 costs = c
@@ -263,7 +300,7 @@ class Problem:
         P = np.atleast_2d(P)
         terms = self.model.objective(P, self.reference, **self.sim)
         return (self.objective.cost(terms, self.norms, static_crush_m=self.static_crush_m)
-                + self.roughness_cost(P))
+                + self.roughness_cost(P) + self.barrier_cost(P))
 
     def _roughness_rows(self, P) -> np.ndarray | None:
         """The model's roughness residual rows of parameter sets ``P``, scaled as the
@@ -330,6 +367,8 @@ class Problem:
         rough = self._roughness_rows(P)
         if rough is not None:
             parts.append(rough)
+        if self.barrier_n is not None:
+            parts.append(self._barrier_term_rows(res))
         R = finite_residuals(np.concatenate(parts, axis=1), res.diverged | ~ok)
         self.counters.count(res, ~ok)
         seconds = time.perf_counter() - t0

@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["CrushWork", "crush_work", "crush_work_text", "CRUSH_WORK_KEYS"]
+__all__ = ["CrushWork", "crush_work", "crush_work_of", "crush_work_text", "CRUSH_WORK_KEYS"]
 
 #: the keys :meth:`CrushWork.to_dict` adds to a model's metrics (declared in
 #: crashlpm.metricspec)
@@ -93,6 +93,16 @@ def crush_work(model, params, x, v) -> CrushWork:
                      rate_work_share=rate / total if total > 0 else 0.0,
                      rate_factor_at_impact=float(model.rate_factor(params, v0)),
                      max_crush_m=xm)
+
+
+def crush_work_of(model, params, *, mass_kg: float, speed_mps: float) -> CrushWork | None:
+    """:func:`crush_work` of one run of ``model`` (a vehicle of ``mass_kg`` at
+    ``speed_mps`` into the barrier); None for a model that is not a front
+    structure (no force table)."""
+    if getattr(model, "name", "") != "front-structure":
+        return None
+    run = model.simulate(params, mass_kg=float(mass_kg), speed_mps=float(speed_mps))
+    return crush_work(model, params, run.x, run.v)
 
 
 def crush_work_text(work: CrushWork | dict) -> str:

@@ -23,8 +23,11 @@ they agree, so that a user sees whether the fitted front is the car's:
   balance exactly).
 
 :func:`load_cell_figure` draws it; :func:`load_cell_section` gives a report
-section (HTML with the figure inline), empty for a test without a load-cell
-barrier.
+section (HTML with the figure inline), None for a test without a load-cell
+barrier. :func:`front_structure_section` is what a front-structure fit's
+report adds: the crush work's split between the force table and the rate
+law (:mod:`crashlpm.models.front_energy`) and, where the test has one, the
+load-cell comparison.
 """
 
 from __future__ import annotations
@@ -36,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LoadCellComparison", "compare_load_cells", "load_cell_figure",
-           "load_cell_section"]
+__all__ = ["LoadCellComparison", "LoadCellSection", "compare_load_cells", "load_cell_figure",
+           "load_cell_section", "crush_work_html", "front_structure_section"]
 
 
 @dataclass(frozen=True)
@@ -203,7 +206,7 @@ class LoadCellSection:
 
     html: str
     figure: Any
-    comparison: LoadCellComparison
+    comparison: LoadCellComparison | None
 
 
 def load_cell_section(fit, test=None) -> LoadCellSection | None:
@@ -232,3 +235,45 @@ def load_cell_section(fit, test=None) -> LoadCellSection | None:
         "to the accelerometer follows the accelerometer.</p>"
         f"{_svg(fig)}<table>{table}</table>{notes}")
     return LoadCellSection(html=body, figure=fig, comparison=cmp)
+
+
+def crush_work_html(fit) -> str:
+    """A small table of the crush work of a front-structure fit at its own test
+    (:func:`crashlpm.models.front_energy.crush_work_of`); '' for other models."""
+    from ..calibrate import load_fit
+    from ..metricspec import METRICS
+    from ..models.front_energy import CRUSH_WORK_KEYS, crush_work_of
+
+    fit = load_fit(fit)
+    w = crush_work_of(fit.get_model(), fit.parameters, mass_kg=fit.mass_kg,
+                      speed_mps=fit.speed_kmh / 3.6)
+    if w is None:
+        return ""
+    d = w.to_dict()
+    rows = []
+    for key in CRUSH_WORK_KEYS:
+        spec = METRICS[key]
+        value = d[key]
+        text = (f"{value / 1e3:.1f} kJ" if spec.unit == "J"
+                else f"{100 * value:.0f} %" if key == "rate_work_share" else f"{value:.3f}")
+        rows.append(f"<tr><td class=l>{html.escape(spec.name)}</td><td>{text}</td></tr>")
+    return ("<h2 id=crush-work>Crush work of the front structure</h2>"
+            "<p>The work of the barrier force from contact to the largest crush at the "
+            "calibration test, split between the force table (its quasi-static curve) and "
+            "the rate law along the run's own crush rate. From one test the split is "
+            "decided by the rate law's bounds, not by the test (docs/models.md).</p>"
+            f"<table>{''.join(rows)}</table>")
+
+
+def front_structure_section(fit, test=None) -> LoadCellSection | None:
+    """The report section of a front-structure fit: :func:`crush_work_html` and,
+    where the fit's test has a load-cell barrier, :func:`load_cell_section` (its
+    figure in ``figure``, None without one); None for other models."""
+    work = crush_work_html(fit)
+    if not work:
+        return None
+    cells = load_cell_section(fit, test)
+    if cells is None:
+        return LoadCellSection(html=work, figure=None, comparison=None)
+    return LoadCellSection(html=work + cells.html, figure=cells.figure,
+                           comparison=cells.comparison)
