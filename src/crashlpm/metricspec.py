@@ -22,9 +22,9 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
-__all__ = ["MetricSpec", "METRICS", "METRIC_KEYS", "MODEL_METRIC_KEYS", "BARRIER_KEYS", "SWEEP_KEYS", "FIT_SUMMARY_KEYS",
+__all__ = ["MetricSpec", "METRICS", "MK", "METRIC_KEYS", "MODEL_METRIC_KEYS", "BARRIER_KEYS", "SWEEP_KEYS", "FIT_SUMMARY_KEYS",
            "KINDS", "metric", "heading", "clip_band", "in_domain", "keys_for_kind"]
 
 _INF = math.inf
@@ -141,6 +141,10 @@ _DECLARED = (
 
 #: every declared metric, by key, in declaration order
 METRICS: dict[str, MetricSpec] = {m.key: m for m in _DECLARED}
+
+#: every declared key as an attribute, ``MK.max_crush_m == "max_crush_m"``: code names a
+#: metric through it, so a misspelt key fails where it is written instead of reading None
+MK = make_dataclass("MetricKeys", [(k, str) for k in METRICS], frozen=True)(*METRICS)
 
 #: the spec's pulse metric keys of every prediction row, in the spec's order
 METRIC_KEYS: tuple[str, ...] = (

@@ -92,3 +92,12 @@ def test_channel_kinds_take_their_metrics_from_the_declaration():
     assert "excursion_m" in METRICS_BY_KIND["chest"]
     assert "max_crush_m" not in METRICS_BY_KIND["head"]
     assert "peak_barrier_force_n" not in METRICS_BY_KIND["vehicle"]  # a model run's only
+
+
+def test_code_names_a_metric_through_mk_and_a_misspelt_one_fails():
+    from crashlpm.metricspec import MK
+
+    assert MK.max_crush_m == "max_crush_m" and MK.thiv_kmh == "thiv_kmh"
+    assert [getattr(MK, k) for k in METRICS] == list(METRICS)
+    with pytest.raises(AttributeError):
+        MK.max_crush  # noqa: B018
