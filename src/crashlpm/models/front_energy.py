@@ -20,12 +20,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..metricspec import MK
+
 __all__ = ["CrushWork", "crush_work", "crush_work_of", "crush_work_text", "CRUSH_WORK_KEYS"]
 
 #: the keys :meth:`CrushWork.to_dict` adds to a model's metrics (declared in
 #: crashlpm.metricspec)
-CRUSH_WORK_KEYS = ("crush_work_j", "table_crush_work_j", "rate_crush_work_j",
-                   "rate_work_share", "rate_factor_at_impact")
+CRUSH_WORK_KEYS = (MK.crush_work_j, MK.table_crush_work_j, MK.rate_crush_work_j,
+                   MK.rate_work_share, MK.rate_factor_at_impact)
 
 
 @dataclass(frozen=True)
