@@ -95,8 +95,20 @@ def test_a_barrier_without_usable_cells_is_one_clear_error(lcb):
         barrier_force(test)
 
 
+@pytest.fixture(scope="module")
+def v10146_wall():
+    """NHTSA test 10146 and its wall's total force, read once for this module."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "nhtsa" / "v10146"
+    if not path.is_dir():
+        pytest.skip(f"real crash data not present: {path} (needs ../shared/data beside the repo)")
+    test = read_ev5(path)
+    return test, barrier_force(test)
+
+
 @pytest.mark.data
-def test_v10146_wall_force_against_its_car(v10146):
+def test_v10146_wall_force_against_its_car(v10146_wall):
     """174 Fx cells (347 and 500 failed, 109 a moment): the peak is about 680 kN,
     and the wall's work over the car's crush (channel 93 integrated twice) a bit
     above the car's kinetic energy."""
@@ -104,8 +116,7 @@ def test_v10146_wall_force_against_its_car(v10146):
     from crashlpm.signals.filters import cfc_filter
     from crashlpm.signals.integrate import integrate
 
-    test = read_ev5(v10146)
-    bf = barrier_force(test)
+    test, bf = v10146_wall
     assert len(bf.cells) == 174 and [n for n, _ in bf.failed] == [347, 500]
     assert [n for n, _ in bf.not_forces] == [109]
     assert bf.peak_n == pytest.approx(680e3, rel=0.02)
@@ -200,7 +211,7 @@ V10146_FIT = {"f0": 5196.04, "f1": 24219.6, "f2": 57929.7, "f3": 174087.0, "f4":
 
 
 @pytest.mark.data
-def test_v10146_floor_and_fit_against_the_wall(v10146):
+def test_v10146_floor_and_fit_against_the_wall(v10146_wall):
     """The rear-floor accelerometer's -m a does not follow the wall between 0.38 and
     0.55 m (the wall 580 to 680 kN, -m a down to about 100 kN), so neither does a
     one-mass fit of it: R^2 over crush near 0 for both."""
@@ -209,7 +220,7 @@ def test_v10146_floor_and_fit_against_the_wall(v10146):
     from crashlpm.signals.filters import cfc_filter
     from crashlpm.signals.integrate import integrate
 
-    test = read_ev5(v10146)
+    test, _wall = v10146_wall
     ch = test.channel(93)
     a, _ = remove_bias(ch.time, ch.values)
     a = cfc_filter(a, cfc=60, time=ch.time)
@@ -221,7 +232,7 @@ def test_v10146_floor_and_fit_against_the_wall(v10146):
            "parameters": V10146_FIT, "mass_kg": 1719.0, "speed_kmh": 57.09,
            "test_pulse": {"t_s": k.t.tolist(), "a_mps2": k.a.tolist(),
                           "v_mps": k.v.tolist(), "x_m": k.x.tolist()},
-           "provenance": {"path": str(v10146), "channel": 93},
+           "provenance": {"path": test.source, "channel": 93},
            "iso18571": {"window_s": [0.0, 0.1124]}}
     cmp = compare_load_cells(fit, test)
     assert cmp.cells == 174 and cmp.wall_peak_n == pytest.approx(680e3, rel=0.02)
