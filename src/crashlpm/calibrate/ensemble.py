@@ -360,8 +360,10 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
             "nfev": int(problem.counters.nfev - n0), "elapsed_s": time.perf_counter() - t0,
             "weight": "(cost_min / cost)^(n_eff / 2)", "weight_min": math.exp(
                 -0.5 * chi2_ppf(confidence)),
-            "forms": [m["origin"][5:] for m in ensemble if m["origin"].startswith("form ")],
-            "forms_elapsed_s": t_forms,
+            # the other model forms, where they were asked for, and their time
+            **({"forms": [m["origin"][5:] for m in ensemble
+                          if m["origin"].startswith("form ")],
+                "forms_elapsed_s": t_forms} if forms else {}),
         },
         "ensemble_summary": summary,
         "ensemble_warnings": warn,
