@@ -145,7 +145,7 @@ def test_report_renders_in_headless_chromium(demo_report, tmp_path):
     test_c, model_c = _stroke(dom, "test-line"), _stroke(dom, "model-line")
     assert test_c == PALETTE["test"].lower() and model_c == PALETTE["model"].lower()
     assert test_c != model_c
-    assert "calibration speed 15.56 m/s (56 km/h)" in dom
+    assert "calibration speed 56 km/h" in dom
     assert _stroke(dom, "calibration-line") == PALETTE["calibration"].lower()
     for axis in ("velocity (m/s)", "time from contact (s)", "impact speed (m/s)"):
         assert axis in dom
@@ -172,7 +172,7 @@ def test_comparison_report_renders_both_fits_and_the_unphysical_rows(demo_fit, f
     assert fits.count("<tr>") == 3      # heading and two fits
     for label in ("fit: model", "fem: model"):
         assert label in dom
-    assert "calibration speed 15.56 m/s (56 km/h)" in dom   # both fits: one speed, one line
+    assert "calibration speed 56 km/h" in dom   # both fits: one speed, one line
     # fem's 64 and 72 km/h are clamped under the linear rule: crosses and marked rows
     assert 'id="unphysical-marker"' in dom and EXCLUDED_LABEL in dom
     rows = re.findall(r'<tr class="unphysical">(.*?)</tr>', dom, flags=re.S)

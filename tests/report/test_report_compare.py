@@ -35,8 +35,7 @@ def test_each_fit_has_its_colour_and_legend_entry_in_every_figure(compared):
     assert [ln.get_color().lower() for ln in pred] == [c.lower() for c in FIT_COLOURS[:2]]
     # two calibration speeds, each named with its fit
     cal = sorted(ln.get_label() for ln in sweep.axes[0].lines if ln.get_gid() == "calibration-line")
-    assert cal == ["fem: calibration speed 15.56 m/s (56 km/h)",
-                   "soft: calibration speed 11.11 m/s (40 km/h)"]
+    assert cal == ["fem: calibration speed 56 km/h", "soft: calibration speed 40 km/h"]
     # the fem fit's clamped rows: its own colour, one legend entry
     marks = [c for c in sweep.axes[0].collections if c.get_gid() == "unphysical-marker"]
     assert len(marks) == 1 and np.allclose(marks[0].get_edgecolor()[0][:3],
@@ -48,7 +47,7 @@ def test_each_fit_has_its_colour_and_legend_entry_in_every_figure(compared):
 
 def test_tables_set_the_fits_side_by_side(compared, fem_fit):
     html = compared.html
-    assert re.search(r"<tr><th>name</th><th>fem</th><th>soft</th><th>unit</th>", html)
+    assert re.search(r"<tr><th>name</th><th>fem</th><th>soft</th><th class=l>unit</th>", html)
     k1 = json.loads(fem_fit.read_text())["parameters"]["k1"]
     assert f"<tr><th>k1</th><td>{k1:.4g}</td><td>&ndash;</td><td class=l>N/m" in html
     assert re.search(r"<tr><th>k</th><td>&ndash;</td><td>5e\+04</td>", html)
@@ -57,7 +56,7 @@ def test_tables_set_the_fits_side_by_side(compared, fem_fit):
     assert sweep.count("<tr") == 1 + 10
     assert sweep.count("<td class=l>fem</td>") == 5 and sweep.count("<td class=l>soft</td>") == 5
     assert sweep.count("<tr class=unphysical>") == 2
-    assert html.count("Units: SI") == 1
+    assert html.count("Units, as on the command line") == 1
 
 
 def test_fit_labels_are_file_names_made_unique():

@@ -41,26 +41,32 @@ def test_units_are_stated_once_at_the_top_and_kept_throughout(demo_report, demo_
     html = demo_report.html
     assert html.count(UNITS_LINE) == 1
     assert html.index("id=units") < html.index("<h2>")
-    # no second system: no ms, kN, or km/h but beside an SI speed in parentheses
-    for other in ("(ms)", "kN", "velocity (km/h)", "speed (km/h)", "THIV (km/h)"):
+    # one unit per quantity, the command line's: speeds and THIV in km/h, no m/s beside
+    for other in ("(ms)", "kN", "impact speed (m/s)", "speed (m/s)", "THIV (m/s)"):
         assert other not in html, other
-    # the report's own text: not the test's title nor its recorded provenance
-    own = re.sub(r"<h1>.*?</h1>|<title>.*?</title>|<table class=prov>.*?</table>", "",
-                 html.replace(UNITS_LINE, ""), flags=re.S)
-    for m in re.finditer(r"km/h", own):
-        before = own[max(0, m.start() - 40):m.start()]
-        assert re.search(r"(m/s|[0-9]) \(([0-9.]+(, |-))*[0-9.]+ $", before), \
-            own[m.start() - 60:m.end() + 10]
-    # axis labels in SI (the SVG keeps its text as text)
+    assert not re.search(r"[0-9] m/s \([0-9.]+ km/h\)", html)   # no speed said twice
+    # axis labels (the SVG keeps its text as text)
     for label in ("time from contact (s)", "velocity (m/s)", "displacement (m)", "force (N)",
-                  "stiffness k(x) (N/m)", "damping c(v) (N*s/m)", "impact speed (m/s)"):
+                  "stiffness k(x) (N/m)", "damping c(v) (N*s/m)", "impact speed (km/h)"):
         assert label in html, label
+    assert "<th>speed (km/h)</th>" in html
     import json
 
     fit = json.loads(demo_fit.read_text())
     tm = fit["metrics_model"]["time_of_max_crush_s"]
     assert f"<td>{tm:.4g}</td>" in html          # tm in s, as the fit file keeps it
-    assert "calibrated at 15.56 m/s (56 km/h)" in html
+    thiv = fit["metrics_model"]["thiv_kmh"]
+    assert re.search(rf"<tr><th>THIV</th><td class=l>km/h</td><td>[0-9.]+</td>"
+                     rf"<td>{thiv:.4g}</td>", html)   # as on the command line
+    assert "calibrated at 56 km/h, 1500 kg" in html
+
+
+def test_the_sweep_axis_is_in_kmh(demo_report):
+    sweep = demo_report.figures["sweep"]
+    for ax in sweep.axes:
+        assert ax.get_xlabel() == "impact speed (km/h)"
+        line = next(ln for ln in ax.lines if ln.get_gid() == "prediction-line")
+        assert np.allclose(line.get_xdata(), [40, 48, 56, 64, 72])
 
 
 def test_test_model_and_prediction_have_their_own_colours_from_one_palette(demo_report):
@@ -82,9 +88,9 @@ def test_test_model_and_prediction_have_their_own_colours_from_one_palette(demo_
 def test_reference_lines_are_named_in_the_legend(demo_report):
     sweep = demo_report.figures["sweep"]
     cal = [ln for ln in _lines(sweep) if ln.get_gid() == "calibration-line"]
-    assert len(cal) == 2 and all(np.allclose(ln.get_xdata(), 56 / 3.6) for ln in cal)
+    assert len(cal) == 2 and all(np.allclose(ln.get_xdata(), 56) for ln in cal)
     texts = _legend_texts(sweep)
-    assert texts.count("calibration speed 15.56 m/s (56 km/h)") == 2
+    assert texts.count("calibration speed 56 km/h") == 2
     assert texts.count("calibrated range") == 2
     ends = _legend_texts(demo_report.figures["characteristics"])
     assert sum(t.startswith("end of the calibrated line") for t in ends) == 2
@@ -94,9 +100,18 @@ def test_asi_class_reads_the_same_in_table_and_plot(fem_report):
     html = fem_report.html
     words = "none (ASI &gt; 1.9, above C)"
     assert f"<td class=l>{words}</td>" in html          # the table's cell
-    assert f"ASI class {words}" in html                 # the plot's text
-    assert "<td class=l>B (ASI &lt;= 1.4)</td>" in html and "ASI class B (ASI &lt;= 1.4)" in html
+    assert f"class {words}" in html                     # the plot's text
+    assert "<td class=l>B (ASI &lt;= 1.4)</td>" in html and "class B (ASI &lt;= 1.4)" in html
     assert "class above C" not in html.replace("ASI &gt; 1.9, above C", "")
+
+
+def test_the_asi_class_names_sit_right_of_the_axes_where_no_marker_covers_them(fem_report):
+    ax = fem_report.figures["sweep"].axes[1]
+    names = [t for t in ax.texts if t.get_gid() == "asi-class"]
+    assert {t.get_text() for t in names} >= {"class A (ASI <= 1.0)",
+                                             "class none (ASI > 1.9, above C)"}
+    for t in names:  # x in axes fractions: beyond the right edge of the plot
+        assert t.get_position()[0] > 1.0 and t.get_ha() == "left"
 
 
 def test_clamped_rows_are_marked_with_the_reason_and_left_out_of_the_curves(fem_report):
@@ -107,19 +122,19 @@ def test_clamped_rows_are_marked_with_the_reason_and_left_out_of_the_curves(fem_
     marked = re.findall(r"<tr class=unphysical>(.*?)</tr>", html)
     assert len(marked) == 2
     assert all("clamped at zero" in m and "excluded from the curves" in m for m in marked)
-    assert "17.78 (64 km/h)" in marked[0] and "20 (72 km/h)" in marked[1]
+    assert marked[0].startswith("<td>64</td>") and marked[1].startswith("<td>72</td>")
     sweep = fem_report.figures["sweep"]
     for ax, key in zip(sweep.axes, ("max_crush_m", "asi")):
         line = next(ln for ln in ax.lines if ln.get_gid() == "prediction-line")
-        assert np.allclose(line.get_xdata(), np.array([40, 48, 56]) / 3.6)
+        assert np.allclose(line.get_xdata(), [40, 48, 56])
         marks = [c for c in ax.collections if c.get_gid() == "unphysical-marker"]
         assert len(marks) == 1
-        want = [(r["speed_kmh"] / 3.6, r[key]) for r in rows if r["flags"]["unphysical"]]
+        want = [(r["speed_kmh"], r[key]) for r in rows if r["flags"]["unphysical"]]
         assert np.allclose(marks[0].get_offsets(), want)
         assert EXCLUDED_LABEL in [t.get_text() for t in ax.get_legend().texts]
     # the predicted pulses: named in the legend, not drawn
     pulses = _legend_texts(fem_report.figures["pulses"])
-    assert f"17.78 m/s (64 km/h): {EXCLUDED_LABEL}" in pulses
+    assert f"64 km/h: {EXCLUDED_LABEL}" in pulses
     assert sum(ln.get_gid() == "prediction-line" for ln in _lines(fem_report.figures["pulses"])) == 3
 
 
@@ -130,6 +145,6 @@ def test_a_diverged_row_is_marked_at_the_top_edge(soft_fit):
             r"<tr class=unphysical>(.*?)</tr>", rep.html)[0]
         ax = rep.figures["sweep"].axes[0]
         marks = [c for c in ax.collections if c.get_gid() == "unphysical-marker"]
-        assert len(marks) == 1 and np.allclose(marks[0].get_offsets(), [[25.0, 0.95]])
+        assert len(marks) == 1 and np.allclose(marks[0].get_offsets(), [[90.0, 0.95]])
     finally:
         rep.close()

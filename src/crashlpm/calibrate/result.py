@@ -34,7 +34,7 @@ from ..errors import InputError
 from .fitfile import STATUS, run_settings, speed_in_mps, status_of
 
 __all__ = ["Fit", "CalibrationResult", "FIT_FORMAT", "load_fit", "STATUS", "speed_in_mps",
-           "run_settings", "status_of"]
+           "run_settings", "status_of", "calibration_tests", "calibration_text"]
 
 #: version of the fit-file layout
 FIT_FORMAT = 1
@@ -155,16 +155,26 @@ class Fit:
 
     def __repr__(self) -> str:
         mt, mm = self.metrics_test, self.metrics_model
-        parts = [f"model={self.model!r}", f"{self.mass_kg:g} kg", f"{self.speed_kmh:.4g} km/h"]
+        tests = calibration_tests(self.data)
+        parts = [f"model={self.model!r}", calibration_text(tests)]
         if self.cost is not None:
             obj = (self.data.get("objective") or {}).get("name")
             parts.append(f"cost={self.cost:.4g}" + (f" ({obj})" if obj else ""))
             parts.append(f"success={self.success}")
+        # test/model of every calibration test (the first's from the top-level keys)
+        each = [(mt, mm)] + [(t.get("metrics_test") or {}, t.get("metrics_model") or {})
+                             for t in tests[1:]]
         for key, lab, unit in (("max_crush_m", "Cm", "m"), ("peak_accel_g", "peak", "g")):
-            a, b = mt.get(key), mm.get(key)
-            if isinstance(b, (int, float)):
-                t = f"{a:.3g}/" if isinstance(a, (int, float)) else ""
-                parts.append(f"{lab} {t}{b:.3g} {unit}")
+            cells = []
+            for (a, b), t in zip(each, tests):
+                b = b.get(key)
+                if isinstance(b, (int, float)):
+                    a = a.get(key)
+                    at = f" ({float(t['speed_kmh']):.4g} km/h)" if len(tests) > 1 else ""
+                    cells.append((f"{a:.3g}/" if isinstance(a, (int, float)) else "")
+                                 + f"{b:.3g}{at}")
+            if cells:
+                parts.append(f"{lab} {', '.join(cells)} {unit}")
         if self.warnings:
             parts.append(f"{len(self.warnings)} warnings")
         return f"Fit({', '.join(parts)})"
@@ -413,3 +423,41 @@ def load_fit(fit, *, source: str | None = None) -> Fit:
         return Fit.from_dict(fit.to_dict(), source=source)
     where = str(fit)
     return Fit.from_dict(read_fit(where), source=where)
+
+
+def calibration_tests(data: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The calibration tests of a fit file's content, in order: its ``tests`` (a fit
+    of several tests), else one test of its top-level ``mass_kg`` and ``speed_kmh``
+    (a one-test or hand-written fit). Each a dict with at least ``speed_kmh`` and
+    ``mass_kg``, and ``path``, ``channel``, ``metrics_test``, ``metrics_model``
+    where the file has them."""
+    out = []
+    for t in data.get("tests") or ():
+        if isinstance(t, Mapping) and all(
+                isinstance(t.get(k), (int, float)) and not isinstance(t.get(k), bool)
+                for k in ("speed_kmh", "mass_kg")):
+            out.append(dict(t))
+    if out:
+        return out
+    prov = data.get("provenance") if isinstance(data.get("provenance"), Mapping) else {}
+    one = {"speed_kmh": float(data["speed_kmh"]), "mass_kg": float(data["mass_kg"]),
+           "path": prov.get("path"), "channel": prov.get("channel")}
+    for k in ("metrics_test", "metrics_model"):
+        if isinstance(data.get(k), Mapping):
+            one[k] = dict(data[k])
+    return [one]
+
+
+def _and(items: list[str]) -> str:
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def calibration_text(tests) -> str:
+    """The calibration tests in words: ``"56 km/h, 1500 kg"``, ``"56 and 64 km/h,
+    1500 kg"``, or ``"56 km/h at 1500 kg and 64 km/h at 1600 kg"`` when the masses
+    differ (``tests``: :func:`calibration_tests`)."""
+    speeds = [f"{float(t['speed_kmh']):.4g}" for t in tests]
+    masses = list(dict.fromkeys(f"{float(t['mass_kg']):g}" for t in tests))
+    if len(masses) == 1:
+        return f"{_and(list(dict.fromkeys(speeds)))} km/h, {masses[0]} kg"
+    return _and([f"{v} km/h at {float(t['mass_kg']):g} kg" for v, t in zip(speeds, tests)])

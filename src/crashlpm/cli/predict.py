@@ -61,8 +61,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..calibrate.result import calibration_tests, calibration_text
     from ..io import write_text_atomic
-    from ..predict import predict
+    from ..predict import load_fit, predict
     from ..predict.table import csv_text, table_legend, table_rows
 
     path = fit_path(args)
@@ -71,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
     check_series_options(args)
     speeds = args.speeds_kmh if args.speeds_kmh is not None else parse_list(
         DEFAULT_SPEEDS, name="--speeds-kmh")
-    pred = predict(path, speeds_kmh=speeds, masses_kg=args.mass_kg,
+    fit = load_fit(path)
+    pred = predict(fit, speeds_kmh=speeds, masses_kg=args.mass_kg,
                    extrapolation=args.extrapolation, speed2_kmh=args.speed2_kmh,
                    mass2_kg=args.mass2_kg, duration_s=args.duration, scheme=args.scheme,
                    dt_s=args.dt)
@@ -87,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
             second = f", second mass {r0.mass2_kg:g} kg"
         if r0.speed2_kmh is not None:
             second += f" at {r0.speed2_kmh:g} km/h"
-        print(f"{pred.model} calibrated at {pred.calibrated_speed_kmh:g} km/h, "
-              f"{pred.calibrated_mass_kg:g} kg{second}; extrapolation {pred.extrapolation}, "
+        print(f"{pred.model} calibrated at {calibration_text(calibration_tests(fit.data))}"
+              f"{second}; extrapolation {pred.extrapolation}, "
               f"scheme {pred.scheme}, dt {pred.dt_s:g} s, {pred.duration_s:g} s")
         heads, rows = table_rows(pred)
         print(format_table(heads, rows))

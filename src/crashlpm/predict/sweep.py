@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..calibrate.result import calibration_tests
 from ..errors import FormatError, InputError
 from .fitfile import load_fit
 from .guards import (
@@ -247,6 +248,8 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
                rule=rule, limit=limit, duration=duration)
     rows, found = [], []
     cal_v, cal_m = fi.speed_kmh, fi.mass_kg
+    # every calibration test's speed and mass is a calibration point
+    cal = [(float(t["speed_kmh"]), float(t["mass_kg"])) for t in calibration_tests(fi.data)]
     one_mass = len({m for m, _ in grid}) == 1
     for j, (m, v) in enumerate(grid):
         res = batch.result(j)
@@ -269,7 +272,8 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             asi_class=metrics.get("asi_class"), model_crush_m=float(batch.max_crush_m[j]),
             model_crush_time_s=t_max, flags=flags, extrapolated=tuple(extrap),
             warnings=tuple(f.text for f in warn), metrics2=metrics2,
-            calibration_point=(abs(v - cal_v) <= 1e-3 * cal_v and abs(m - cal_m) <= 1e-3 * cal_m))
+            calibration_point=any(abs(v - cv) <= 1e-3 * cv and abs(m - cm) <= 1e-3 * cm
+                                  for cv, cm in cal))
         rows.append(row)
         found.append((f"{v:g}" if one_mass else f"{v:g} km/h at {m:g} kg", warn))
     warnings = group_warnings(found, unit="km/h" if one_mass else "")

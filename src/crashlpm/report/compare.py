@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import Any
 
 from . import figures as F
-from .fit_report import FitReport, _svg, page, provenance, summary
+from .fit_report import FitReport, _svg, page, provenance, provenance_text, summary
 from .fitdata import FitData, prepare_fit_data
 from .style import FIT_COLOURS, PALETTE, si_text
-from .tables import metrics_table, num, parameters_table, plain, sweep_table
+from .tables import metrics_table, num, parameters_table, sweep_table
 
 __all__ = ["build_compare_report", "fit_labels"]
 
@@ -31,9 +31,12 @@ def fit_labels(sources: Sequence[str]) -> list[str]:
 
 def _same_test(fits: Sequence[FitData]) -> bool:
     """Whether every fit was calibrated to the same test channel (drawn once, black)."""
-    keys = {(str((d.fit.get("provenance") or {}).get("path")),
-             str((d.fit.get("provenance") or {}).get("channel"))) for d in fits}
-    return len(keys) == 1 and all(d.test for d in fits) and "None" not in next(iter(keys))
+    from ..calibrate.result import calibration_tests
+
+    keys = {tuple((str(t.get("path")), str(t.get("channel"))) for t in calibration_tests(d.fit))
+            for d in fits}
+    return (len(keys) == 1 and all(t.test for d in fits for t in d.tests)
+            and not any("None" in pair for pair in next(iter(keys))))
 
 
 def build_compare_report(fits: Sequence[Any], *, speeds_kmh: Sequence[float] | None = None,
@@ -47,22 +50,35 @@ def build_compare_report(fits: Sequence[Any], *, speeds_kmh: Sequence[float] | N
     labels = fit_labels([d.source or f"fit {i + 1}" for i, d in enumerate(data)])
     colours = [FIT_COLOURS[i % len(FIT_COLOURS)] for i in range(len(data))]
     shared = _same_test(data)
-    series, models_xf = [], []
+    series, models_xf, tests_xf = [], [], []
     for i, (d, lab, col) in enumerate(zip(data, labels, colours)):
-        if d.test and (not shared or i == 0):
-            name, t, a, v, x = d.test[0]
-            series.append((f"test: {name}" if shared else f"{lab}: test", t, a, v, x,
-                           PALETTE["test"] if shared else col, "test"))
-        name, t, a, v, x = d.bodies[0]
-        series.append((f"{lab}: model", t, a, v, x, col, "model"))
-        models_xf.append((f"{lab}: model", d.crush, d.run.bodies[0].force, col))
+        many = len(d.tests) > 1
+        for j, tr in enumerate(d.tests):
+            at = f" at {tr.label}" if many else ""
+            if tr.test and (not shared or i == 0):
+                name, t, a, v, x = tr.test[0]
+                tcol = PALETTE["test"] if shared else col
+                if many:  # tests told apart by their own colours
+                    tcol = tr.colour
+                series.append(((f"{tr.label}: {name}" if many else f"test: {name}")
+                               if shared else f"{lab}: {tr.label}", t, a, v, x, tcol, "test"))
+                tests_xf.append(((tr.label if many else "test") if shared
+                                 else f"{lab}: {tr.label}", tr.test[0][4],
+                                 -tr.mass_kg * tr.test[0][2], tcol))
+            name, t, a, v, x = tr.bodies[0]
+            ls_col = col if j == 0 else tr.model_colour if len(data) == 1 else col
+            series.append((f"{lab}: model{at}", t, a, v, x, ls_col, "model"))
+            models_xf.append((f"{lab}: model{at}", tr.crush, tr.force, ls_col))
     figs: dict[str, Any] = {"kinematics": F.curves_figure(series)}
     d0 = data[0]
-    test_xf = (d0.test[0][4], -d0.checked.mass_kg * d0.test[0][2]) if shared else None
-    figs["force_crush"] = F.force_crush_figure(test_xf, None, models=models_xf)
-    speeds = {round(d.checked.speed_mps, 9) for d in data}
-    cal = (d0.checked.speed_mps if len(speeds) == 1 else
-           [(d.checked.speed_mps, lab, col) for d, lab, col in zip(data, labels, colours)])
+    figs["force_crush"] = F.force_crush_figure(None, None, models=models_xf,
+                                               tests=tests_xf if shared else None)
+    speeds = {round(tr.speed_kmh, 6) for d in data for tr in d.tests}
+    cal = (d0.checked.speed_mps if len(speeds) == 1 else list({
+        round(tr.speed_kmh, 6): (tr.speed_kmh / 3.6, tr.label if shared else lab
+                                 if len(d.tests) == 1 else f"{lab}: {tr.label}",
+                                 tr.colour if shared else col)
+        for d, lab, col in zip(data, labels, colours) for tr in d.tests}.values()))
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label=lab, colour=col, excluded_colour=col)
          for d, lab, col in zip(data, labels, colours)],
@@ -87,11 +103,16 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
         f"<td class=l>{summary(d)}</td><td class=l>{e(d.source)}</td>"
         f"<td>{num((d.fit.get('iso18571') or {}).get('overall'))}</td></tr>"
         for d, lab, col in zip(data, labels, colours))
-    cols = [("test", data[0].fit.get("metrics_test") or {})] if shared else []
+    cols = []
+    if shared:
+        cols = [(t.label, t.metrics_test) for t in data[0].tests]
     for d, lab in zip(data, labels):
-        if not shared and d.fit.get("metrics_test"):  # a hand-written fit has no test
-            cols.append((f"{lab}: test", d.fit["metrics_test"]))
-        cols.append((f"{lab}: model", d.fit.get("metrics_model") or {}))
+        many = len(d.tests) > 1
+        for t in d.tests:
+            if not shared and t.metrics_test:  # a hand-written fit has no test
+                cols.append((f"{lab}: {t.label}", t.metrics_test))
+            cols.append((f"{lab}: model" + (f" at {t.label}" if many else ""),
+                         t.metrics_model))
     params = parameters_table([d.model for d in data],
                               [(lab, d.params) for d, lab in zip(data, labels)],
                               fixed=[set((d.fit.get("space") or {}).get("fixed", {}))
@@ -103,7 +124,8 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
     keys = list(dict.fromkeys(k for p in provs for k in p))
     head = "".join(f"<th>{e(lab)}</th>" for lab in labels)
     pv = "".join(f"<tr><th>{e(str(k))}</th>"
-                 + "".join(f"<td class=l>{e(plain(p.get(k, '')))}</td>" for p in provs)
+                 + "".join(f"<td class=l>{e(provenance_text(k, p.get(k, '')))}</td>"
+                           for p in provs)
                  + "</tr>" for k in keys)
     note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in notes)
     return f"""<h2>Fits compared</h2>

@@ -16,7 +16,7 @@ from ..units import G
 from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
 __all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
-           "characteristics_figure", "sweep_figure", "history_figure", "pulses_figure",
+           "characteristics_figure", "front_characteristics_figure", "sweep_figure", "history_figure", "pulses_figure",
            "pulses_compare_figure", "barrier_figure", "ASI_BANDS"]
 
 #: EN 1317-2 impact severity classes: (lower, upper, class code, colour)
@@ -58,10 +58,14 @@ def curves_figure(series, *, band=None):
                  else dict(lw=1.6, ls="--"))
         for ax, y in zip(axes, (np.asarray(a) / G, v, x)):
             ax.plot(t, y, color=colour, label=label, gid=f"{kind}-line", **style)
-    if band is not None:
+    if band is not None:  # shaded and edged, so that a narrow band still shows
         for ax, (lo, hi), scale in zip(axes, band[1:], (1 / G, 1.0, 1.0)):
             ax.fill_between(band[0], lo * scale, hi * scale, color=PALETTE["model"],
-                            alpha=0.18, lw=0, label="model: ensemble band")
+                            alpha=0.35, lw=0, label="model: ensemble band", zorder=1,
+                            gid="ensemble-band")
+            for edge in (lo, hi):
+                ax.plot(band[0], edge * scale, color=PALETTE["model"], lw=0.7, alpha=0.9,
+                        zorder=1)
     for ax, lab in zip(axes, ("acceleration (g)", "velocity (m/s)", "displacement (m)")):
         ax.set_xlabel("time from contact (s)")
         ax.set_ylabel(lab)
@@ -71,13 +75,25 @@ def curves_figure(series, *, band=None):
     return fig
 
 
-def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
+def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None, tests=None):
     """Acceleration, velocity and displacement of test and model against time.
 
     ``test``: list of (name, t, a, v, x) or None; ``bodies``: list of
     (name, t, a, v, x) of the model; ``band``: see :func:`curves_figure`.
     Test in :data:`PALETTE`'s test colours, model in its model colours.
+    ``tests``: several calibration tests instead, each ``(label, test, bodies,
+    test colour, model colour)``: each test drawn against the model's run at its
+    own speed and mass (the first body of each).
     """
+    if tests:
+        series = []
+        for label, tst, bod, tc, mc in tests:
+            if tst:
+                name, t, a, v, x = tst[0]
+                series.append((f"{label}: {name}", t, a, v, x, tc, "test"))
+            name, t, a, v, x = bod[0]
+            series.append((f"model at {label}", t, a, v, x, mc, "model"))
+        return curves_figure(series, band=band)
     tc, mc = (PALETTE["test"], PALETTE["test2"]), (PALETTE["model"], PALETTE["model2"])
     series = [(f"{labels[0]} {name}", t, a, v, x, tc[min(i, 1)], "test")
               for i, (name, t, a, v, x) in enumerate(test or [])]
@@ -86,14 +102,19 @@ def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
     return curves_figure(series, band=band)
 
 
-def force_crush_figure(test_xf, model_xf, *, models=None):
+def force_crush_figure(test_xf, model_xf, *, models=None, tests=None):
     """Force (N) against crush (m): the test's ``-m a`` and the model's element force
-    (``models``: several, as ``(label, x, f, colour)``, instead of ``model_xf``)."""
+    (``models``: several, as ``(label, x, f, colour)``, instead of ``model_xf``;
+    ``tests``: several tests' ``-m a``, as ``(label, x, f, colour)``, instead of
+    ``test_xf``)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     if test_xf is not None:
         ax.plot(test_xf[0], test_xf[1], lw=1.1, alpha=0.8, color=PALETTE["test"],
                 label="test (-m a)", gid="test-line")
+    for label, x, f, colour in tests or []:
+        ax.plot(x, f, lw=1.1, alpha=0.8, color=colour, label=f"{label} (-m a)",
+                gid="test-line")
     for label, x, f, colour in models or [("model", model_xf[0], model_xf[1],
                                             PALETTE["model"])]:
         ax.plot(x, f, lw=1.6, ls="--", color=colour, label=label, gid="model-line")
@@ -163,6 +184,52 @@ def characteristics_figure(x, k, v, c, *, x_end=None, v_end=None, rule=None):
     return fig
 
 
+def front_characteristics_figure(ch):
+    """A front structure's own characteristics: its crush force against crush,
+    quasi-static and at a few crush rates, with the unloading curve from the
+    calibration run's largest crush to its permanent set (left); the rate factor
+    of its Cowper-Symonds law and its viscous force against crush rate (right).
+
+    ``ch``: :func:`crashlpm.report.fitdata.front_characteristics`.
+    """
+    plt = _plt()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.6))
+    a1.plot(ch["x"], ch["force"], lw=1.8, color=PALETTE["model"],
+            label="crush force Fs(x), quasi-static", gid="model-line")
+    for (v, f), col in zip(ch["rates"], (PALETTE["prediction"], PALETTE["calibration"],
+                                         PALETTE["model2"])):
+        a1.plot(ch["x"], f, lw=1.2, ls="--", color=col,
+                label=f"loading at crush rate {v:.3g} m/s", gid="rate-line")
+    xu, fu = ch["unload"]
+    a1.plot(xu, fu, lw=1.6, color=PALETTE["line_end"],
+            label=f"unloading from {ch['max_crush_m']:.3g} m to the set "
+                  f"{ch['permanent_m']:.3g} m", gid="unloading-line")
+    if ch.get("static_crush_m") is not None:
+        a1.axvline(ch["static_crush_m"], color=PALETTE["test"], ls=":", lw=1.3,
+                   label=f"measured static crush {ch['static_crush_m']:.3g} m")
+    a1.set_xlabel("crush x (m)")
+    a1.set_ylabel("force (N)")
+    a2.plot(ch["v"], ch["factor"], lw=1.6, color=PALETTE["model"],
+            label=f"rate factor ({ch.get('rate_law') or 'rate-free'})")
+    a2.set_xlabel("crush rate v (m/s)")
+    a2.set_ylabel("rate factor on Fs, -")
+    if ch.get("viscous") is not None:
+        ax = a2.twinx()
+        ax.plot(ch["v"], ch["viscous"], lw=1.3, ls="--", color=PALETTE["prediction"],
+                label="viscous force c v")
+        ax.set_ylabel("viscous force (N)")
+        h1, l1 = a2.get_legend_handles_labels()
+        h2, l2 = ax.get_legend_handles_labels()
+        a2.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
+    else:
+        _legend(a2, loc="upper left")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    _legend(a1, loc="upper left")
+    fig.tight_layout()
+    return fig
+
+
 def _excluded_markers(ax, x, y, excluded, colour, labelled: bool) -> None:
     """Rows left out of the curve: a hollow crossed marker at their value, or at the
     top edge when they have none (a diverged run); one legend entry per axes."""
@@ -185,37 +252,51 @@ def _excluded_markers(ax, x, y, excluded, colour, labelled: bool) -> None:
 
 
 def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
-    """Maximum crush (m) and ASI against impact speed (m/s), with the ASI classes.
+    """Maximum crush (m) and ASI against impact speed (drawn in km/h), with the ASI
+    classes.
 
     ``curves``: list of dicts with ``label``, ``colour``, ``speed_mps``, ``cm``,
     ``asi``, ``excluded`` (bool per row: drawn as hollow crossed markers, left out
-    of the line, in ``excluded_colour``, default the palette's) and optional ``cm_band``/``asi_band`` (``(low, high)`` arrays over
-    the fit's ensemble, shaded). ``calibrated_mps``: the calibration speed
-    (a labelled dotted line), or several as ``(speed_mps, label, colour)``;
-    ``calibrated_range_mps``: ``(lo, hi)``, shaded when it is a range.
+    of the line, in ``excluded_colour``, default the palette's), optional
+    ``outside`` (bool per row: beyond the crush the calibration tests reached,
+    drawn as hollow circles on the line) and optional ``cm_band``/``asi_band``
+    (``(low, high)`` arrays over the fit's ensemble, shaded). ``calibrated_mps``:
+    the calibration speed (a labelled dotted line), or several as ``(speed_mps,
+    label, colour)``; ``calibrated_range_mps``: ``(lo, hi)``, shaded when it is a
+    range. Speeds are given in m/s (SI) and drawn in km/h, as typed.
     """
     plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8))
     asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]) if curves else []
     fin = np.isfinite(asi_all)
     top = max(2.0, float(np.nanmax(asi_all[fin])) * 1.15) if np.any(fin) else 2.0
     from matplotlib.transforms import blended_transform_factory
 
+    # the class names right of the axes, where no marker can cover them
     at_right = blended_transform_factory(a2.transAxes, a2.transData)
     for lo, hi, code, col in ASI_BANDS:
         if lo < top:
             a2.axhspan(lo, min(hi, top), color=col, zorder=0)
-            a2.text(0.99, (lo + min(hi, top)) / 2, f"ASI class {asi_class_label(code)}",
-                    transform=at_right, fontsize=7, va="center", ha="right", zorder=1)
+            a2.text(1.01, (lo + min(hi, top)) / 2, f"class {asi_class_label(code)}",
+                    transform=at_right, fontsize=7, va="center", ha="left", zorder=1,
+                    clip_on=False, gid="asi-class")
     marked: list = []
+    outside_labelled: list = []
     for c in curves:
-        sp = np.asarray(c["speed_mps"], float)
+        sp = np.asarray(c["speed_mps"], float) * 3.6
         ex = np.asarray(c.get("excluded", np.zeros(sp.size, bool)), bool)
+        out = np.asarray(c.get("outside", np.zeros(sp.size, bool)), bool) & ~ex
         for ax, key in ((a1, "cm"), (a2, "asi")):
             y = np.asarray(c[key], float)
             ok = ~ex
             ax.plot(sp[ok], y[ok], "o-", lw=1.5, color=c["colour"], label=c["label"],
                     zorder=3, gid="prediction-line")
+            if out.any():
+                lab = None if any(m is ax for m in outside_labelled) else \
+                    "beyond the tested crush"
+                ax.scatter(sp[out], y[out], s=70, facecolors="white", edgecolors=c["colour"],
+                           linewidths=1.6, zorder=4, label=lab, gid="outside-marker")
+                outside_labelled.append(ax)
             band = c.get(f"{key}_band")
             if band is not None:
                 ax.fill_between(sp[ok], np.asarray(band[0])[ok], np.asarray(band[1])[ok],
@@ -227,15 +308,16 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
                 marked.append(ax)
     for ax in (a1, a2):
         if calibrated_range_mps is not None and calibrated_range_mps[1] > calibrated_range_mps[0]:
-            ax.axvspan(*calibrated_range_mps, color=PALETTE["range"], alpha=0.15, lw=0,
-                       label="calibrated range", zorder=0)
+            ax.axvspan(*(3.6 * np.asarray(calibrated_range_mps, float)), color=PALETTE["range"],
+                       alpha=0.15, lw=0, label="calibrated range", zorder=0)
         for v, lab, col in _calibration_lines(calibrated_mps):
-            ax.axvline(v, color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
-        ax.set_xlabel("impact speed (m/s)")
+            ax.axvline(v * 3.6, color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
+        ax.set_xlabel("impact speed (km/h)")
         ax.grid(alpha=0.3)
-        _legend(ax)
-    speeds = np.concatenate([np.asarray(c["speed_mps"], float) for c in curves]) if curves \
-        else np.zeros(1)
+    _legend(a1)
+    _legend(a2, loc="upper left")
+    speeds = np.concatenate([np.asarray(c["speed_mps"], float) * 3.6 for c in curves]) \
+        if curves else np.zeros(1)
     lo, hi = float(speeds.min()), float(speeds.max())
     pad = 0.05 * (hi - lo) if hi > lo else 0.5
     for ax in (a1, a2):  # every row on the axis, a diverged one (no value) too
@@ -254,7 +336,8 @@ def _calibration_lines(calibrated):
     if isinstance(calibrated, (int, float, np.floating)):
         v = float(calibrated)
         return [(v, f"calibration speed {speed_text(v)}", PALETTE["calibration"])]
-    return [(float(v), f"{lab}: calibration speed {speed_text(float(v))}", col)
+    return [(float(v), f"calibration {lab}" if speed_text(float(v)) in lab
+             else f"{lab}: calibration speed {speed_text(float(v))}", col)
             for v, lab, col in calibrated]
 
 

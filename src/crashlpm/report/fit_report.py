@@ -25,8 +25,8 @@ import numpy as np
 from .. import __version__
 from . import figures as F
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
-from .style import PALETTE, UNITS_LINE, si_text, speed_text
-from .tables import metrics_table, parameters_table, plain, sweep_table
+from .style import PALETTE, UNITS_LINE, si_text
+from .tables import average_text, metrics_table, num, parameters_table, plain, sweep_table
 from .two_body import two_body_sections
 
 __all__ = ["FitReport", "build_fit_report", "write_report", "DEFAULT_SWEEP_KMH", "page"]
@@ -106,25 +106,36 @@ def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,
 
     d = prepare_fit_data(fit, speeds_kmh=speeds_kmh, speeds_mps=speeds_mps,
                          extrapolation=extrapolation, source=source)
-    figs: dict[str, Any] = {"kinematics": F.kinematics_figure(d.test, d.bodies)}
-    b0 = d.run.bodies[0]
-    mass = d.checked.mass_kg
-    test_xf = (d.test[0][4], -mass * d.test[0][2]) if d.test else None
-    figs["force_crush"] = F.force_crush_figure(test_xf, (d.crush, b0.force))
+    # the ensemble's envelope around the (first) calibration run
+    band = _calibration_band(d.checked, d.rule, d.run) if d.pred.member_batches else None
+    many = len(d.tests) > 1
+    figs: dict[str, Any] = {"kinematics": F.kinematics_figure(
+        d.test, d.bodies, band=band, tests=[
+            (t.label, t.test, t.bodies, t.colour, t.model_colour) for t in d.tests]
+        if many else None)}
+    if many:  # every test's -m a and the model's force at its speed and mass
+        figs["force_crush"] = F.force_crush_figure(
+            None, None, tests=[(t.label, t.test[0][4], -t.mass_kg * t.test[0][2], t.colour)
+                               for t in d.tests if t.test],
+            models=[(f"model at {t.label}", t.crush, t.force, t.model_colour)
+                    for t in d.tests])
+    else:
+        b0 = d.run.bodies[0]
+        mass = d.checked.mass_kg
+        test_xf = (d.test[0][4], -mass * d.test[0][2]) if d.test else None
+        figs["force_crush"] = F.force_crush_figure(test_xf, (d.crush, b0.force))
     barrier = _barrier(d)
     if barrier is not None:
         figs["barrier"] = F.barrier_figure(*barrier[:4], test=barrier[4])
-    if d.characteristics is not None:
+    if isinstance(d.characteristics, dict):
+        figs["characteristics"] = F.front_characteristics_figure(d.characteristics)
+    elif d.characteristics is not None:
         figs["characteristics"] = F.characteristics_figure(*d.characteristics[0],
                                                            **d.characteristics[1])
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label="prediction", colour=PALETTE["prediction"])],
-        calibrated_mps=d.checked.speed_mps, calibrated_range_mps=d.calibrated_range_mps)
+        calibrated_mps=d.calibration_speeds_mps, calibrated_range_mps=d.calibrated_range_mps)
     figs["pulses"] = F.pulses_figure(_predicted_pulses(d.pred))
-    if d.pred.member_batches:  # the ensemble's envelope around the calibration run
-        F.close(figs["kinematics"])
-        figs["kinematics"] = F.kinematics_figure(
-            d.test, d.bodies, band=_calibration_band(d.checked, d.rule, d.run))
     hist = d.fit.get("history") or []
     if hist:
         figs["history"] = F.history_figure(hist)
@@ -156,7 +167,9 @@ table { border-collapse: collapse; margin: 0.8em 0; }
 th, td { border: 1px solid #ccc; padding: 3px 9px; text-align: right; }
 td.l, th.l { text-align: left; } tr th:first-child { text-align: left; }
 table.sweep td { white-space: nowrap; } table.sweep td:last-child { white-space: normal; }
+td.l, th.l, table.sweep td:last-child { text-align: left; }
 tr.unphysical td { background: #f5e3ee; color: #6b2350; }
+tr.outside td { background: #fdf6d8; }
 svg { max-width: 100%; height: auto; }
 .note { color: #8a4b00; } .prov { color: #555; font-size: 90%; }
 .units { background: #eef4fa; padding: 0.4em 0.7em; border-left: 4px solid #0072B2; }
@@ -182,7 +195,9 @@ def page(title: str, body: str) -> str:
 (x only), its classes per EN 1317-2; OLC per Euro NCAP. Prediction rows whose run diverged,
 had a line clamped at zero or failed the plausibility check (a rebound faster than the
 closing speed, a restitution above 1, an element far faster than the closing speed) are
-marked in the table and drawn as hollow crosses, outside the curves.</p>
+marked in the table and drawn as hollow crosses, outside the curves; rows whose crush goes
+beyond the largest crush a calibration test reached are marked in the table and drawn as
+hollow circles on the curves.</p>
 </body></html>
 """
 
@@ -203,11 +218,82 @@ def provenance(d: FitData) -> dict:
 
 
 def summary(d: FitData) -> str:
-    """``Model ... calibrated at 15.86 m/s (57.09 km/h), 1719 kg, cost ...``."""
+    """``Model ... calibrated at 56 and 64 km/h, 1500 kg, cost ...``: every
+    calibration test."""
+    from ..calibrate.result import calibration_tests, calibration_text
+
     fit, e = d.fit, html.escape
+    tests = calibration_tests(fit)
     return (f"Model <b>{e(d.model.name)}</b> {e(plain(fit.get('model_options', {})))} "
-            f"calibrated at {e(speed_text(d.checked.speed_mps))}, "
-            f"{float(fit['mass_kg']):g} kg{_cost(fit.get('cost'), fit)}.")
+            f"calibrated at {e(calibration_text(tests))}"
+            f"{f' ({len(tests)} tests)' if len(tests) > 1 else ''}"
+            f"{_cost(fit.get('cost'), fit)}.")
+
+
+def metrics_columns(d: FitData) -> list[tuple[str, dict]]:
+    """The metrics table's columns: test and model of every calibration test."""
+    if len(d.tests) < 2:
+        return [("test", d.fit.get("metrics_test") or {}),
+                ("model", d.fit.get("metrics_model") or {})]
+    out = []
+    for t in d.tests:
+        out += [(t.label, t.metrics_test), (f"model at {t.label}", t.metrics_model)]
+    return out
+
+
+def rating_table(d: FitData) -> str:
+    """The ISO/TS 18571 rating of the model against each calibration test ('' when the
+    fit file has none)."""
+    from ..calibrate.result import calibration_tests
+
+    tests = calibration_tests(d.fit)
+    ratings = [(t.label, r.get("iso18571")) for t, r in zip(d.tests, tests)]
+    if len(ratings) < 2:
+        ratings = [("test", d.fit.get("iso18571"))]
+    ratings = [(lab, r) for lab, r in ratings if isinstance(r, dict)]
+    if not ratings:
+        return ""
+    keys = (("overall", "overall"), ("corridor", "corridor"), ("phase", "phase"),
+            ("magnitude", "magnitude"), ("slope", "slope"))
+    head = "".join(f"<th>{html.escape(lab)}</th>" for lab, _r in ratings)
+    rows = "".join(f"<tr><th>{lab}</th>" + "".join(f"<td>{num(r.get(k))}</td>"
+                                                   for _l, r in ratings) + "</tr>"
+                   for k, lab in keys)
+    return ("<h3>ISO/TS 18571 rating of the model's acceleration against the test</h3>"
+            "<p>0 to 1 (1: identical); above 0.94 excellent, 0.8 good, 0.58 fair.</p>"
+            f"<table id=iso18571><tr><th>score</th>{head}</tr>{rows}</table>")
+
+
+def phd_note(d: FitData) -> str:
+    """Why a model's PHD is near zero where the test's is not: PHD is the largest
+    10 ms average of the vehicle's deceleration after the head's contact (the THIV
+    time); a one-mass model's pulse ends when its front leaves the barrier, so
+    after that time it has nothing left to average. '' when the model's PHD is
+    not far below the test's."""
+    mt, mm = d.fit.get("metrics_test") or {}, d.fit.get("metrics_model") or {}
+    pt, pm, tt = mt.get("phd_g"), mm.get("phd_g"), mm.get("thiv_time_s")
+    if not all(isinstance(v, (int, float)) for v in (pt, pm)) or not pt > 0 \
+            or pm > 0.25 * pt:
+        return ""
+    f = np.asarray(d.run.bodies[0].force, float)
+    t = np.asarray(d.run.t, float)
+    k = int(np.argmax(np.abs(f)))
+    after = np.flatnonzero(np.abs(f[k:]) <= 1e-6 * max(float(np.abs(f).max()), 1e-300))
+    sep = f" (its force is zero from {t[k + after[0]]:.3g} s)" if after.size else ""
+    when = f" at {tt:.3g} s" if isinstance(tt, (int, float)) else ""
+    return (f"<p class=note id=phd-note>PHD: the test's {pt:.3g} g against the model's "
+            f"{pm:.2g} g. PHD is the largest 10 ms average of the vehicle's deceleration "
+            f"after the head's contact{when} (the THIV time). The model's front has left "
+            f"the barrier by then{sep}: a lumped model has no deceleration after its "
+            f"pulse, while the test's is the measured tail (ringing of the structure, "
+            f"secondary contacts). Read the model's PHD as undefined, not as zero.</p>")
+
+
+def provenance_text(key: str, value) -> str:
+    """A provenance cell in words (an averaged channel's spread, labelled)."""
+    if key == "average" and isinstance(value, dict):
+        return average_text(value)
+    return plain(value)
 
 
 def _barrier(d: FitData):
@@ -237,7 +323,7 @@ def _page(d: FitData, figs) -> str:
     fit, sweep = d.fit, d.sweep
     fixed = set((fit.get("space") or {}).get("fixed", {}))
     warn = "".join(f"<li>{e(si_text(w))}</li>" for w in sweep.get("warnings", []))
-    pv = "".join(f"<tr><th>{e(str(k))}</th><td class=l>{e(plain(v))}</td></tr>"
+    pv = "".join(f"<tr><th>{e(str(k))}</th><td class=l>{e(provenance_text(k, v))}</td></tr>"
                  for k, v in provenance(d).items())
     note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in d.notes)
     title = (fit.get("provenance") or {}).get("title") or fit.get("model")
@@ -250,8 +336,9 @@ def _page(d: FitData, figs) -> str:
 {note}
 <h2>Test and model</h2>{svg['kinematics']}
 <h2>Metrics</h2>
-{metrics_table([("test", fit.get("metrics_test") or {}),
-                ("model", fit.get("metrics_model") or {})])}
+{metrics_table(metrics_columns(d))}
+{phd_note(d)}
+{rating_table(d)}
 {two_body_sections(fit)}
 <h2>Force and crush</h2>{svg['force_crush']}
 {barrier}

@@ -2,14 +2,14 @@
 wording of the ASI classes, one rule for the prediction rows that are not
 drawn as predictions.
 
-Units: the fit file's own (its JSON keys): metres, seconds, metres per
-second, newtons, kilograms; accelerations in g. An impact speed is given in
-m/s, the km/h the user typed beside it in parentheses.
+Units: those of the command line, one per quantity: metres, seconds, newtons,
+kilograms; accelerations in g; impact speeds and THIV in km/h (as typed and
+as printed by ``crashlpm predict``), the velocities of a pulse (rebound,
+delta-V, the velocity curves, crush rates) in m/s.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -42,9 +42,10 @@ FIT_COLOURS = ("#D55E00", "#0072B2", "#009E73", "#CC79A7", "#E69F00", "#56B4E9")
 #: one colour per speed of the predicted pulses
 SPEED_COLOURS = ("#0072B2", "#009E73", "#E69F00", "#CC79A7", "#56B4E9", "#D55E00", "#000000")
 
-UNITS_LINE = (f"Units: SI, as in the fit file's keys: length m, time s, speed m/s (an "
-              f"impact speed also in km/h, in parentheses), mass kg, force N, stiffness N/m, "
-              f"damping N*s/m; acceleration in g (g = {G} m/s<sup>2</sup>).")
+UNITS_LINE = (f"Units, as on the command line: impact speed and THIV km/h; length m, "
+              f"time s, velocity (rebound, delta-V, crush rate) m/s, mass kg, force N, "
+              f"stiffness N/m, damping N*s/m; acceleration in g "
+              f"(g = {G} m/s<sup>2</sup>).")
 
 #: legend entry and table mark of the rows left out of the prediction curves
 EXCLUDED_LABEL = "unphysical: excluded from the curve"
@@ -62,8 +63,8 @@ def asi_class_label(code: str | None) -> str:
 
 
 def speed_text(speed_mps: float) -> str:
-    """``"15.56 m/s (56 km/h)"``: the SI value first, the km/h beside it."""
-    return f"{speed_mps:.4g} m/s ({speed_mps * 3.6:.4g} km/h)"
+    """``"56 km/h"``: an impact speed (given in m/s, SI inside) as a person reads it."""
+    return f"{speed_mps * 3.6:.4g} km/h"
 
 
 def excluded_reason(row: Mapping[str, Any]) -> str:
@@ -85,20 +86,7 @@ def excluded_reason(row: Mapping[str, Any]) -> str:
     return "; ".join(out)
 
 
-#: speeds in km/h in a text: one number, a comma list or a range ("64, 72 km/h",
-#: "54.32-57.68 km/h")
-_KMH = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?(?:(?:, |-)\d+(?:\.\d+)?)*) km/h")
-
-
 def si_text(text: str) -> str:
-    """A warning of the prediction layer in the report's units: every speed in km/h
-    becomes m/s with the km/h beside it (``"64, 72 km/h"`` -> ``"17.78, 20 m/s (64,
-    72 km/h)"``); a km/h already beside an m/s value is left as it is."""
-    def conv(m: re.Match) -> str:
-        if m.string[:m.start()].endswith("m/s ("):
-            return m.group(0)
-        parts = re.split(r"(, |-)", m.group(1))
-        si = "".join(f"{float(p) / 3.6:.4g}" if i % 2 == 0 else p for i, p in enumerate(parts))
-        return f"{si} m/s ({m.group(1)} km/h)"
-
-    return _KMH.sub(conv, str(text))
+    """A warning of the prediction layer as the report shows it: as it is (the
+    report and the command line say speeds in km/h alike)."""
+    return str(text)

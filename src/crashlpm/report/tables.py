@@ -12,7 +12,8 @@ import numpy as np
 
 from .style import asi_class_label, excluded_reason, si_text
 
-__all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS"]
+__all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS", "plain",
+           "average_text"]
 
 #: (key, label, unit, scale from the key's unit to the report's)
 METRICS = [
@@ -25,8 +26,9 @@ METRICS = [
     ("clip3ms_g", "3 ms clip", "g", 1.0),
     ("olc_g", "OLC", "g", 1.0),
     ("asi", "ASI", "-", 1.0),
-    ("thiv_kmh", "THIV", "m/s", 1 / 3.6),
+    ("thiv_kmh", "THIV", "km/h", 1.0),
     ("phd_g", "PHD", "g", 1.0),
+    ("permanent_crush_m", "permanent crush (test: static, measured)", "m", 1.0),
 ]
 
 #: (key, heading, scale) of the sweep; speed and class are written by hand
@@ -56,7 +58,7 @@ def metrics_table(columns: Sequence[tuple[str, dict]]) -> str:
         f"<tr><th>{lab}</th><td class=l>{u}</td>"
         + "".join(f"<td>{num((m or {}).get(k), s)}</td>" for _h, m in columns) + "</tr>"
         for k, lab, u, s in METRICS)
-    return f"<table><tr><th>metric</th><th>unit</th>{head}</tr>{rows}</table>"
+    return f"<table><tr><th>metric</th><th class=l>unit</th>{head}</tr>{rows}</table>"
 
 
 def _speed_cell(kmh) -> str:
@@ -64,7 +66,7 @@ def _speed_cell(kmh) -> str:
         v = float(kmh)
     except (TypeError, ValueError):
         return "&ndash;"
-    return f"{v / 3.6:.4g} ({v:.4g} km/h)"
+    return f"{v:.4g}"
 
 
 def sweep_table(rows: Sequence[dict], *, groups: Sequence[tuple[str, Sequence[dict]]] = ()
@@ -74,7 +76,7 @@ def sweep_table(rows: Sequence[dict], *, groups: Sequence[tuple[str, Sequence[di
     A row the curves leave out is marked ``unphysical``, with the reason in its
     last cell."""
     fit_head = "<th>fit</th>" if groups else ""
-    head = (f"<tr>{fit_head}<th>speed (m/s)</th>"
+    head = (f"<tr>{fit_head}<th>speed (km/h)</th>"
             + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[:4])
             + "<th>ASI class (EN 1317-2)</th>"
             + "".join(f"<th>{h}</th>" for _k, h, _s in _SWEEP[4:])
@@ -92,6 +94,12 @@ def sweep_rows(rows: Sequence[dict], *, fit_label: str | None = None) -> str:
         cls = " class=unphysical" if why else ""
         mark = (f"<b>{html.escape('unphysical, excluded from the curves')}</b>: "
                 f"{html.escape(si_text(why))}") if why else ""
+        if r.get("envelope") == "outside":
+            cls = cls or " class=outside"
+            ext = [str(x) for x in r.get("extrapolated") or ()]
+            what = f" ({', '.join(ext)} extrapolated)" if ext else ""
+            mark = ("beyond the crush the calibration tests reached" + what
+                    + ("; " + mark if mark else ""))
         if r.get("calibration_point"):
             mark = "calibration test" + ("; " + mark if mark else "")
         cells = [f"<td class=l>{html.escape(fit_label)}</td>"] if fit_label is not None else []
@@ -123,17 +131,37 @@ def parameters_table(model, columns: Sequence[tuple[str, dict]], *,
         rows.append(f"<tr><th>{html.escape(n)}</th>{vals}<td class=l>"
                     f"{html.escape(units.get(n, ''))}</td><td class=l>"
                     f"{html.escape(desc.get(n, ''))}{fx}</td></tr>")
-    return (f"<table><tr><th>name</th>{head}<th>unit</th><th>meaning</th></tr>"
+    return (f"<table><tr><th>name</th>{head}<th class=l>unit</th><th class=l>meaning</th></tr>"
             f"{''.join(rows)}</table>")
 
 
 def plain(v: Any) -> str:
-    """A provenance value as text (JSON for lists and objects)."""
-    import json
-
-    if isinstance(v, (dict, list, tuple)):
-        try:
-            return json.dumps(v, default=str)
-        except (TypeError, ValueError):
-            return str(v)
+    """A provenance value as a person reads it: an object as ``key value; ...``, a
+    list comma-separated, numbers to 4 significant digits (JSON only for what is
+    neither)."""
+    if isinstance(v, dict):
+        return "; ".join(f"{k.replace('_', ' ')} {plain(x)}" for k, x in v.items()
+                         if x is not None and x != [] and x != {})
+    if isinstance(v, (list, tuple)):
+        return ", ".join(plain(x) for x in v)
+    if isinstance(v, float):
+        return f"{v:.4g}"
     return str(v)
+
+
+def average_text(avg: dict) -> str:
+    """The provenance of an averaged channel in words: which channels, and their
+    spread, of the raw signals and after conditioning, where the file has both."""
+    chans = "+".join(str(c) for c in avg.get("channels") or [])
+    out = [f"mean of channels {chans}"]
+    for key, what in (("spread", "raw signals"), ("spread_conditioned", "conditioned")):
+        sp = avg.get(key) or {}
+        parts = [f"{lab} {sp[k]:.3g} g" for k, lab in (
+            ("rms_between_g", "rms difference between them"),
+            ("max_abs_diff_g", "largest from the mean")) if isinstance(sp.get(k), (int, float))]
+        if parts:
+            out.append(f"{what}: " + ", ".join(parts))
+    cm = avg.get("max_crush_m")
+    if cm:
+        out.append("Cm of each " + ", ".join(f"{float(c):.4g}" for c in cm) + " m")
+    return "; ".join(out)
