@@ -89,6 +89,24 @@ def test_terminal_table_in_the_manner_of_table_2(tmp_path, capsys):
     assert any(line.startswith("warning: 72 km/h: guard:") for line in lines)
 
 
+def test_a_two_test_fit_is_calibrated_at_both_speeds_and_marks_both_rows(tmp_path, capsys):
+    two = dict(LINEAR, calibrated_range={"speed_kmh": [54.32, 65.92], "mass_kg": [1455, 1545]},
+               tests=[{"path": "embedded:demo", "channel": 1, "mass_kg": 1500.0,
+                       "speed_kmh": 56.0},
+                      {"path": "embedded:demo64", "channel": 1, "mass_kg": 1500.0,
+                       "speed_kmh": 64.0}])
+    fit = write_input(tmp_path, "fit.json", two)
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "48,56,64,72"])
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].startswith("kelvin-linear calibrated at 56 and 64 km/h, 1500 kg; ")
+    marks = {line.split()[0]: "cal" in line.split() for line in lines[3:7]}
+    assert marks == {"48": False, "56": True, "64": True, "72": False}
+    assert "  cal      a calibration test's speed and mass" in lines
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "48,56,64", "--json"])
+    assert [r["calibration_point"] for r in json.loads(out)["rows"]] == [False, True, True]
+
+
 def test_default_speeds_are_the_seeds_sweep(tmp_path, capsys):
     fit = write_input(tmp_path, "fit.json", LINEAR)
     code, out, err = run_cli(capsys, ["predict", fit, "--json"])

@@ -44,3 +44,27 @@ def soft_fit(tmp_path_factory):
     path.write_text(json.dumps({"model": "kelvin-linear", "parameters": {"k": 5e4, "c": 2e3},
                                 "mass_kg": 1500, "speed_kmh": 40}))
     return path
+
+
+#: a two-test fit written by hand (the embedded demo at 56 and 64 km/h, kelvin-linear):
+#: what ``crashlpm fit embedded:demo embedded:demo64`` records of its tests, without the
+#: search; each test's Cm, test and model, tells the columns apart
+TWO_TESTS = {
+    "model": "kelvin-linear", "parameters": {"k": 1.3e6, "c": 1.0e4}, "mass_kg": 1500.0,
+    "speed_kmh": 56.0,
+    "calibrated_range": {"speed_kmh": [54.32, 65.92], "mass_kg": [1455.0, 1545.0]},
+    "provenance": {"path": "embedded:demo", "channel": 1, "filter": "cfc60"},
+    "metrics_test": {"max_crush_m": 0.6298}, "metrics_model": {"max_crush_m": 0.6312},
+    "tests": [{"path": "embedded:demo", "channel": 1, "mass_kg": 1500.0, "speed_kmh": 56.0,
+               "metrics_test": {"max_crush_m": 0.6298},
+               "metrics_model": {"max_crush_m": 0.6312}},
+              {"path": "embedded:demo64", "channel": 1, "mass_kg": 1500.0, "speed_kmh": 64.0,
+               "metrics_test": {"max_crush_m": 0.7014},
+               "metrics_model": {"max_crush_m": 0.7213}}]}
+
+
+@pytest.fixture(scope="session")
+def two_test_fit(tmp_path_factory):
+    path = tmp_path_factory.mktemp("two") / "two.json"
+    path.write_text(json.dumps(TWO_TESTS))
+    return path

@@ -137,7 +137,7 @@ def test_report_renders_in_headless_chromium(demo_report, tmp_path):
     # several lines, test and model apart, the calibration speed named
     dom = proc.stdout
     units = re.search(r'<p class="units" id="units">(.*?)</p>', dom, flags=re.S)
-    assert units and units.group(1).startswith("Units: SI") and dom.count("Units: SI") == 1
+    assert units and units.group(1).startswith("Units, as on the command line") and dom.count("Units, as on") == 1
     assert dom.index('id="units"') < dom.index("<h2>")
     svgs = re.findall(r"<svg.*?</svg>", dom, flags=re.S)
     assert len(svgs) == 7
@@ -147,7 +147,7 @@ def test_report_renders_in_headless_chromium(demo_report, tmp_path):
     assert test_c != model_c
     assert "calibration speed 56 km/h" in dom
     assert _stroke(dom, "calibration-line") == PALETTE["calibration"].lower()
-    for axis in ("velocity (m/s)", "time from contact (s)", "impact speed (m/s)"):
+    for axis in ("velocity (m/s)", "time from contact (s)", "impact speed (km/h)"):
         assert axis in dom
 
 
@@ -167,7 +167,7 @@ def test_comparison_report_renders_both_fits_and_the_unphysical_rows(demo_fit, f
     for colour in FIT_COLOURS[:2]:      # each fit in its own colour, on the screen
         assert _pixels_near(img, colour) > 200, colour
     dom = proc.stdout
-    assert dom.count("Units: SI") == 1
+    assert dom.count("Units, as on") == 1
     fits = re.search(r'<table id="fits">(.*?)</table>', dom, flags=re.S).group(1)
     assert fits.count("<tr>") == 3      # heading and two fits
     for label in ("fit: model", "fem: model"):

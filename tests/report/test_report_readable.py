@@ -56,7 +56,7 @@ def test_units_are_stated_once_at_the_top_and_kept_throughout(demo_report, demo_
     tm = fit["metrics_model"]["time_of_max_crush_s"]
     assert f"<td>{tm:.4g}</td>" in html          # tm in s, as the fit file keeps it
     thiv = fit["metrics_model"]["thiv_kmh"]
-    assert re.search(rf"<tr><th>THIV</th><td class=l>km/h</td><td>[0-9.]+</td>"
+    assert re.search(rf"THIV</th><td class=l>km/h</td><td>[0-9.]+</td>"
                      rf"<td>{thiv:.4g}</td>", html)   # as on the command line
     assert "calibrated at 56 km/h, 1500 kg" in html
 

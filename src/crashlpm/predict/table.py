@@ -102,7 +102,7 @@ def table_legend(prediction) -> list[str]:
             else:
                 seen.setdefault(mark, "")
     text = {
-        "cal": "the calibration test's speed and mass",
+        "cal": "a calibration test's speed and mass",
         "out": f"outside the calibrated range ({lo:.4g}-{hi:.4g} km/h, "
                f"{mlo:.4g}-{mhi:.4g} kg)",
         "clamp": "a stiffness or damping line fell below zero and was clamped at zero "

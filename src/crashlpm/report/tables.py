@@ -22,9 +22,21 @@ __all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS",
 _TABLE_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
                "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g",
                "permanent_crush_m")
+
+
+def metric_label(key: str) -> str:
+    """A metric's row label (HTML): its declared name, with its symbol where the
+    symbol is not a word of the name already (``max dynamic crush C<sub>m</sub>``,
+    ``rebound velocity``)."""
+    spec = METRIC_SPECS[key]
+    if spec.symbol.lower() in spec.name.lower():
+        return html.escape(spec.name)
+    return spec.html
+
+
 #: (key, label, unit, scale from the key's unit to the report's): the declared ones, in
 #: the declared units (the command line's: THIV in km/h)
-METRICS = [(k, METRIC_SPECS[k].html, METRIC_SPECS[k].unit, 1.0) for k in _TABLE_KEYS]
+METRICS = [(k, metric_label(k), METRIC_SPECS[k].unit, 1.0) for k in _TABLE_KEYS]
 
 #: (key, heading, scale) of the sweep; speed and class are written by hand
 _SWEEP = [("mass_kg", "mass (kg)", 1.0),
