@@ -17,7 +17,7 @@ SIM = ["--model", "kelvin-linear", "--mass-kg", "1500", "--speed-kmh", "56"]
 
 def _read_csv(path):
     with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
+        rows = list(csv.reader(line for line in fh if not line.startswith("#")))
     head, body = rows[0], np.array(rows[1:], dtype=float)
     return {h: body[:, i] for i, h in enumerate(head)}
 
@@ -76,3 +76,58 @@ def test_metrics_csv_is_the_conditioned_pulse(capsys, tmp_path):
     m = json.loads(js)["metrics"]
     assert cols["x_m"].max() == pytest.approx(m["max_crush_m"], rel=1e-3)
     assert cols["v_mps"][0] == pytest.approx(json.loads(js)["speed_kmh"] / 3.6)
+
+
+def test_a_simulation_csv_reads_back_with_no_options(capsys, tmp_path):
+    """The unit in each column's name and mass and speed in the '# crashlpm:' line:
+    crashlpm's own export is a test as it is (no --unit, --mass-kg, --speed-kmh)."""
+    params = write_input(tmp_path, "p.json", PARAMS)
+    out_csv = tmp_path / "sim.csv"
+    code, out, _ = run_cli(capsys, ["simulate", *SIM, "--params", params, "--json",
+                                    "--csv", str(out_csv)])
+    assert code == 0
+    doc = json.loads(out)
+    assert out_csv.read_text().splitlines()[0] == \
+        "# crashlpm: model=kelvin-linear mass_kg=1500 speed_kmh=56"
+    test = open_test(out_csv)
+    assert test.vehicle(1).mass_kg == 1500 and test.vehicle(1).speed_mps * 3.6 == pytest.approx(56)
+    units = {c.name: (c.unit, c.quantity) for c in test.channels}
+    assert units == {"x_m": ("m", "displacement"), "v_mps": ("m/s", "velocity"),
+                     "a_mps2": ("m/s2", "acceleration"), "force_n": ("N", "force")}
+    np.testing.assert_array_equal(test.channel("a_mps2").values, doc["series"]["a_mps2"])
+    # and the metrics of the read-back pulse are the simulation's (CFC 60 filtered)
+    code, out, err = run_cli(capsys, ["metrics", str(out_csv), "--channel", "a_mps2", "--json"])
+    assert code == 0, err
+    back = json.loads(out)
+    assert back["mass_kg"] == 1500 and back["speed_kmh"] == pytest.approx(56)
+    assert back["metrics"]["max_crush_m"] == pytest.approx(doc["metrics"]["max_crush_m"],
+                                                           rel=2e-3)
+
+
+def test_a_metrics_pulse_csv_reads_back_as_the_same_pulse(capsys, tmp_path):
+    out_csv = tmp_path / "pulse.csv"
+    code, out, err = run_cli(capsys, ["metrics", "embedded:demo", "--channel", "1", "--json",
+                                      "--csv", str(out_csv)])
+    assert code == 0, err
+    first = json.loads(out)
+    code, out, err = run_cli(capsys, ["metrics", str(out_csv), "--channel", "a_mps2",
+                                      "--filter", "none", "--json"])
+    assert code == 0, err
+    back = json.loads(out)
+    assert back["mass_kg"] == first["mass_kg"] == 1500
+    assert back["speed_kmh"] == pytest.approx(first["speed_kmh"], rel=1e-9)
+    assert back["metrics"]["max_crush_m"] == pytest.approx(first["metrics"]["max_crush_m"],
+                                                           rel=1e-3)
+
+
+def test_a_two_vehicle_csv_reads_back_with_both_cars_and_the_closing_speed(capsys, tmp_path):
+    fit = write_input(tmp_path, "tv.json", {
+        "model": "two-vehicle", "parameters": {"bk": 1e6, "bc": 1e4, "tk": 1e6, "tc": 1e4},
+        "mass_kg": 1500, "mass2_kg": 1200, "speed_kmh": 50, "speed2_kmh": 30})
+    out_csv = tmp_path / "tv.csv"
+    code, _, err = run_cli(capsys, ["simulate", "--params", fit, "--csv", str(out_csv)])
+    assert code == 0, err
+    test = open_test(out_csv)
+    assert [(v.mass_kg, round(v.speed_mps * 3.6, 9)) for v in test.vehicles] == [(1500, 50),
+                                                                            (1200, 30)]
+    assert test.closing_speed_mps * 3.6 == pytest.approx(80)

@@ -94,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
     for w in res.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if args.csv:
-        write_pulse_csv(args.csv, res.pulse)
+        write_pulse_csv(args.csv, res.pulse,
+                        mass_kg=None if res.vehicle is None else res.vehicle.mass_kg)
     if args.json:
         print_json(res.to_dict())
         return 0

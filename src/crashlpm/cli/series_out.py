@@ -16,17 +16,20 @@ import numpy as np
 
 __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_options",
            "check_series_options", "simulation_columns", "simulation_channels",
-           "write_simulation", "write_prediction_pulses"]
+           "write_simulation", "write_prediction_pulses", "simulation_header"]
 
 
-def columns_csv_text(columns: dict[str, Sequence[float]]) -> str:
-    """CSV text of named columns of equal length (full precision; NaN empty)."""
+def columns_csv_text(columns: dict[str, Sequence[float]], *, header: str | None = None) -> str:
+    """CSV text of named columns of equal length (full precision; NaN empty), after
+    ``header``, a ``# crashlpm:`` comment line (:func:`crashlpm.io.csvtest.header_line`)."""
     names = list(columns)
     arrays = [np.asarray(columns[n], dtype=float) for n in names]
     n = arrays[0].size if arrays else 0
     if any(a.size != n for a in arrays):
         raise ValueError("columns of different lengths")
     buf = _io.StringIO()
+    if header:
+        buf.write(header + "\n")
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(names)
     for row in zip(*arrays):
@@ -34,17 +37,38 @@ def columns_csv_text(columns: dict[str, Sequence[float]]) -> str:
     return buf.getvalue()
 
 
-def pulse_csv_text(pulse) -> str:
-    """CSV of a conditioned pulse: ``t_s`` from contact, ``a_mps2``, ``v_mps``, ``x_m``."""
+def pulse_csv_text(pulse, *, mass_kg: float | None = None) -> str:
+    """CSV of a conditioned pulse: ``t_s`` from contact, ``a_mps2``, ``v_mps``, ``x_m``,
+    after a ``# crashlpm:`` line with the impact speed (and ``mass_kg``), so that it
+    reads back as a test with no options."""
+    from ..io.csvtest import header_line
+
     k = pulse.kinematics
-    return columns_csv_text({"t_s": k.t, "a_mps2": k.a, "v_mps": k.v, "x_m": k.x})
+    head = header_line(mass_kg=None if mass_kg is None else float(mass_kg),
+                       speed_kmh=float(pulse.speed_mps) * 3.6)
+    return columns_csv_text({"t_s": k.t, "a_mps2": k.a, "v_mps": k.v, "x_m": k.x},
+                            header=head)
 
 
-def write_pulse_csv(path: str, pulse) -> None:
+def write_pulse_csv(path: str, pulse, *, mass_kg: float | None = None) -> None:
     """Write :func:`pulse_csv_text` atomically."""
     from ..io import write_text_atomic
 
-    write_text_atomic(path, pulse_csv_text(pulse))
+    write_text_atomic(path, pulse_csv_text(pulse, mass_kg=mass_kg))
+
+
+def simulation_header(res) -> str:
+    """The ``# crashlpm:`` line of a simulation's CSV: the model, the first body's mass
+    and impact speed, a second body's mass (and, for two vehicles, its speed towards
+    the first)."""
+    from ..io.csvtest import header_line
+
+    b = res.bodies
+    two = len(b) > 1 and b[1].name == "target"
+    return header_line(model=res.model, mass_kg=float(b[0].mass_kg),
+                       speed_kmh=float(b[0].speed_mps) * 3.6,
+                       mass2_kg=float(b[1].mass_kg) if len(b) > 1 else None,
+                       speed2_kmh=float(b[1].speed_mps) * 3.6 if two else None)
 
 
 # -- simulations ---------------------------------------------------------------
@@ -167,7 +191,8 @@ def write_simulation(args, res, *, test_number: str = "CLPMSIM") -> list[str]:
 
     done = []
     if getattr(args, "csv", None):
-        write_text_atomic(args.csv, columns_csv_text(simulation_columns(res)))
+        write_text_atomic(args.csv, columns_csv_text(simulation_columns(res),
+                                                     header=simulation_header(res)))
         done.append(f"time histories written to {args.csv}")
     if getattr(args, "isomme", None):
         mme = write_isomme(args.isomme, test_number, simulation_channels(res),
@@ -198,7 +223,8 @@ def write_prediction_pulses(args, pred) -> list[str]:
                                  comments=[f"{pred.model} predicted from {pred.source}"])
             texts.update({base / stem / rel: text for rel, text in files.items()})
         else:
-            texts[base / f"{stem}.csv"] = columns_csv_text(simulation_columns(res))
+            texts[base / f"{stem}.csv"] = columns_csv_text(simulation_columns(res),
+                                                           header=simulation_header(res))
     names = sorted({p.relative_to(base).parts[0] for p in texts})
     with output_journal(list(texts), defer=True):  # all rows or none
         for path, text in texts.items():

@@ -18,6 +18,20 @@ acceleration, force, ... spelling :func:`crashlpm.units.si_unit` knows).
 The separator is detected (comma, semicolon, tab, whitespace) unless given.
 Signal columns become channels 1, 2, ... named by their header. Mass and
 impact speed, when given, make up vehicle 1.
+
+Without ``unit``, each column's header says its unit, as crashlpm's own
+exports do (``crashlpm simulate --csv``, ``metrics --csv``, ``predict
+--pulses``): a unit suffix of the key style, ``a_mps2``, ``vehicle_x_g``,
+``x_m``, ``v_mps``, ``force_n`` (see :data:`SUFFIX_UNITS`), or a unit in
+brackets, ``accel [g]``, ``a (m/s2)``. A comment line ``# crashlpm:
+mass_kg=1500 speed_kmh=64`` before the header gives vehicle 1's mass and
+impact speed (and ``mass2_kg``, ``speed2_kmh`` a second body's); options
+given to the reader override it. So a file crashlpm wrote reads back as it is::
+
+    # crashlpm: model=kelvin-linear mass_kg=1500 speed_kmh=64
+    t_s,x_m,v_mps,a_mps2,force_n
+    0.0,0.0,17.77777777777778,0.0,0.0
+    ...
 """
 
 from __future__ import annotations
@@ -31,10 +45,20 @@ import numpy as np
 
 from ..errors import FormatError, InputError
 from ..units import si_unit
+from .csv_header import (
+    HEADER_KEYS,
+    SUFFIX_UNITS,
+    closing,
+    column_unit,
+    column_units,
+    header_line,
+    header_values,
+)
 from .test import Channel, ChannelInfo, CrashTest, Vehicle
 from .text import parse_table, read_text, to_si
 
-__all__ = ["parse_csv", "read_csv", "vehicle_from_options"]
+__all__ = ["parse_csv", "read_csv", "vehicle_from_options", "SUFFIX_UNITS", "column_unit",
+           "header_line", "HEADER_KEYS"]
 
 _CANDIDATES = (",", ";", "\t", None)
 _TIME_UNITS = {"s": 1.0, "ms": 1e-3}
@@ -104,7 +128,7 @@ def parse_csv(
     text: str,
     *,
     path: str | os.PathLike[str] | None = None,
-    unit: str | None,
+    unit: str | None = None,
     mass_kg: float | None = None,
     speed_kmh: float | None = None,
     delimiter: str | None = None,
@@ -118,12 +142,13 @@ def parse_csv(
         The file's content.
     path : str or PathLike, optional
         The file, for messages and provenance.
-    unit : str
-        Unit of every signal column (``"g"``, ``"m/s2"``, ...). Required.
+    unit : str, optional
+        Unit of every signal column (``"g"``, ``"m/s2"``, ...); without it,
+        each column's header names its own (``a_mps2``, ``accel [g]``).
     mass_kg : float, optional
-        Test mass of vehicle 1, kg (> 0).
+        Test mass of vehicle 1, kg (> 0); default the ``# crashlpm:`` line's.
     speed_kmh : float, optional
-        Impact speed of vehicle 1, km/h.
+        Impact speed of vehicle 1, km/h; default the ``# crashlpm:`` line's.
     delimiter : str, optional
         ``","``, ``";"``, ``"\\t"`` or ``" "`` (any whitespace); detected when
         None.
@@ -139,16 +164,17 @@ def parse_csv(
     Raises
     ------
     InputError
-        for a missing or unknown unit, a bad mass or speed, a bad delimiter.
+        for an unknown unit, no unit given nor in a column's header, a bad mass
+        or speed, a bad delimiter.
     FormatError
         with the line: no header, header only, fewer than 2 columns,
         duplicated or empty column names, rows of the wrong length, values
         that are not finite numbers (also once in SI), time not strictly
         increasing, fewer than 2 samples.
     """
-    si, factor, quantity = _unit(unit)
+    given = None if unit is None else _unit(unit)
     _time_factor(time_unit)
-    vehicle = vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
+    vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
     if delimiter is not None and delimiter not in (",", ";", "\t", " "):
         raise InputError(f"delimiter must be ',', ';', tab or ' ', got {delimiter!r}")
     where = "<text>" if path is None else str(path)
@@ -212,6 +238,15 @@ def parse_csv(
                 path=path,
                 line=header_at + 1,
             )
+    units = column_units(names[1:], given, unit, path=path, line=header_at + 1)
+    found = header_values(lines, header_at, path)
+    vehicle = vehicle_from_options(
+        mass_kg=mass_kg if mass_kg is not None else found.get("mass_kg"),
+        speed_kmh=speed_kmh if speed_kmh is not None else found.get("speed_kmh"))
+    vehicles = [vehicle]
+    if "mass2_kg" in found or "speed2_kmh" in found:
+        vehicles.append(vehicle_from_options(mass_kg=found.get("mass2_kg"),
+                                             speed_kmh=found.get("speed2_kmh"), number=2))
     data_text = "\n".join(body)
     table = parse_table(
         data_text,
@@ -227,12 +262,13 @@ def parse_csv(
     channels = []
     data = {}
     for k, name in enumerate(names[1:], start=1):
+        spelling, (si, factor, quantity) = units[k - 1]
         info = ChannelInfo(
             number=k,
             name=name,
             quantity=quantity,
             unit=si,
-            source_unit=str(unit),
+            source_unit=spelling,
             vehicle=1,
             file=where,
             n_samples=int(t.size),
@@ -251,13 +287,14 @@ def parse_csv(
         format="csv",
         test_id=stem,
         title=Path(where).name if path is not None else "",
-        closing_speed_mps=vehicle.speed_mps,
-        vehicles=(vehicle,),
+        closing_speed_mps=closing(vehicles),
+        vehicles=tuple(vehicles),
         channels=tuple(channels),
         metadata={
             "time_column": names[0],
             "delimiter": _NAMES[sep],
-            "unit": str(unit),
+            "unit": str(unit) if unit is not None else "from the column headers",
+            **({"crashlpm_header": found} if found else {}),
             "time_unit": "ms" if notes else (time_unit or "s"),
         },
         warnings=tuple(notes),
@@ -317,7 +354,7 @@ def _is_number(s: str) -> bool:
 def read_csv(
     path: str | os.PathLike[str],
     *,
-    unit: str | None,
+    unit: str | None = None,
     mass_kg: float | None = None,
     speed_kmh: float | None = None,
     delimiter: str | None = None,
@@ -332,7 +369,8 @@ def read_csv(
     InputError
         for bad options.
     """
-    _unit(unit)  # option errors before touching the file
+    if unit is not None:
+        _unit(unit)  # option errors before touching the file
     _time_factor(time_unit)
     vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
     text = read_text(path)

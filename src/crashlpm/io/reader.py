@@ -77,8 +77,10 @@ def read_test(
         EV5 folder or ``.EV5`` file, ISO-MME folder or ``.mme`` file, or a
         CSV file.
     unit : str, optional
-        Unit of the CSV signal columns (``"g"`` or ``"m/s2"``); required for
-        CSV, an error for the other formats (they carry their units).
+        Unit of the CSV signal columns (``"g"`` or ``"m/s2"``); for a CSV
+        whose column headers do not name their units (``a_mps2``, ``accel [g]``:
+        see :mod:`crashlpm.io.csvtest`), required; an error for the other
+        formats (they carry their units).
     mass_kg : float, optional
         Test mass of vehicle 1, kg; overrides the file's value.
     speed_kmh : float, optional
@@ -112,11 +114,7 @@ def read_test(
             raise FormatError("no such file or folder", path=path)
     else:
         kind = detect_format(path)
-    if kind == "csv":
-        if unit is None:
-            raise InputError(
-                f"{path}: CSV input needs the unit of its signal columns (unit 'g' or 'm/s2')"
-            )
+    if kind == "csv":  # without unit, each column's header names its own (or it fails)
         return read_csv(path, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
                         time_unit=time_unit)
     if time_unit is not None and str(time_unit).strip().lower() != "s":

@@ -359,6 +359,9 @@ class CrashTest:
                 )
         numbers = [c.number for c in self.channels]
         span = f"{min(numbers)}..{max(numbers)}" if numbers else "none"
+        if self.format == "csv" and numbers:  # a CSV's channels are its named columns
+            span = ", ".join(f"{c.number} {c.name!r}" for c in self.channels)
+            span = f"signal columns {span}"
         raise ChannelError(
             f"{self.source}: no channel {key!r} (channels: {span}; "
             f"run 'crashlpm inspect {self.source}' for the table)"
