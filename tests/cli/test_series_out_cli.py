@@ -131,3 +131,10 @@ def test_a_two_vehicle_csv_reads_back_with_both_cars_and_the_closing_speed(capsy
     assert [(v.mass_kg, round(v.speed_mps * 3.6, 9)) for v in test.vehicles] == [(1500, 50),
                                                                             (1200, 30)]
     assert test.closing_speed_mps * 3.6 == pytest.approx(80)
+    # and so does its ISO-MME test
+    code, _, err = run_cli(capsys, ["simulate", "--params", fit, "--isomme",
+                                    str(tmp_path / "iso")])
+    assert code == 0, err
+    iso = open_test(tmp_path / "iso")
+    assert iso.closing_speed_mps * 3.6 == pytest.approx(80)
+    assert [v.mass_kg for v in iso.vehicles] == [1500, 1200]

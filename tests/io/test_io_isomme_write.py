@@ -60,3 +60,16 @@ def test_bad_test_number_and_step_are_refused():
         isomme_texts("../x", [ch])
     with pytest.raises(InputError, match="interval"):
         isomme_texts("T3", [IsoChannel(code=ch.code, name="x", values=ch.values, dt_s=0.0)])
+
+
+def test_the_closing_speed_of_two_vehicles_reads_back(tmp_path):
+    fields = {"Number of test objects": 2, "Velocity test object 1": "13.8888889",
+              "Velocity test object 2": "8.33333333"}
+    write_isomme(tmp_path / "T2", "T2", _channels(), fields=fields,
+                 impact_speed_mps=80.0 / 3.6)
+    test = open_test(tmp_path / "T2")
+    assert test.closing_speed_mps == pytest.approx(80.0 / 3.6, rel=1e-9)
+    assert [round(v.speed_mps, 6) for v in test.vehicles] == [13.888889, 8.333333]
+    # without it, two moving cars have no closing speed a reader could trust
+    write_isomme(tmp_path / "T3", "T3", _channels(), fields=fields)
+    assert open_test(tmp_path / "T3").closing_speed_mps is None

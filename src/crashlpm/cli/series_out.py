@@ -174,6 +174,16 @@ def simulation_channels(res):
     return out
 
 
+def closing_speed_mps(res) -> float:
+    """The speed at which the bodies meet what stops them: the first body's impact
+    speed, plus a target's own speed towards the bullet (two vehicles)."""
+    b = res.bodies
+    v = float(b[0].speed_mps)
+    if len(b) > 1 and b[1].name == "target":
+        v += float(b[1].speed_mps)
+    return v
+
+
 def _fields(res, masses: dict) -> dict:
     fields = {"Title": f"crashlpm {res.model} simulation"}
     for i, b in enumerate(res.bodies, start=1):
@@ -197,7 +207,8 @@ def write_simulation(args, res, *, test_number: str = "CLPMSIM") -> list[str]:
     if getattr(args, "isomme", None):
         mme = write_isomme(args.isomme, test_number, simulation_channels(res),
                            fields=_fields(res, {}),
-                           comments=[f"parameters {res.parameters}"])
+                           comments=[f"parameters {res.parameters}"],
+                           impact_speed_mps=closing_speed_mps(res))
         done.append(f"ISO-MME test written to {mme.parent}")
     return done
 
@@ -220,7 +231,8 @@ def write_prediction_pulses(args, pred) -> list[str]:
         if args.format == "isomme":
             files = isomme_texts("CLPM" + stem.replace("_", ""), simulation_channels(res),
                                  fields=_fields(res, {}),
-                                 comments=[f"{pred.model} predicted from {pred.source}"])
+                                 comments=[f"{pred.model} predicted from {pred.source}"],
+                                 impact_speed_mps=closing_speed_mps(res))
             texts.update({base / stem / rel: text for rel, text in files.items()})
         else:
             texts[base / f"{stem}.csv"] = columns_csv_text(simulation_columns(res),

@@ -120,8 +120,13 @@ def _num(x: float) -> str:
 
 def isomme_texts(test_number: str, channels: Sequence[IsoChannel], *,
                  fields: Mapping[str, Any] | None = None,
-                 comments: Sequence[str] = ()) -> dict[str, str]:
+                 comments: Sequence[str] = (),
+                 impact_speed_mps: float | None = None) -> dict[str, str]:
     """The files of an ISO-MME test: relative path -> text.
+
+    ``impact_speed_mps``, the closing speed (m/s), is written as the ``.mme``'s
+    ``Impact velocity`` in km/h, the field a reader takes the closing speed from
+    (:func:`crashlpm.io.isomme.read_isomme`), unless ``fields`` has one.
 
     Raises
     ------
@@ -139,6 +144,9 @@ def isomme_texts(test_number: str, channels: Sequence[IsoChannel], *,
     mme = [_line("Data format edition number", "1.6"), _line("Laboratory name", "crashlpm"),
            _line("Test number", test_number)]
     mme += [_line(k, v) for k, v in (fields or {}).items()]
+    if impact_speed_mps is not None and np.isfinite(impact_speed_mps) and not any(
+            k.lower() == "impact velocity" for k in (fields or {})):
+        mme.append(_line("Impact velocity", f"{float(impact_speed_mps) * 3.6:.9g} km/h"))
     if not any(k.lower() == "number of test objects" for k in (fields or {})):
         mme.append(_line("Number of test objects", len(objects) or 1))
     mme += [_line("Comments", c) for c in comments]
@@ -178,13 +186,14 @@ def isomme_texts(test_number: str, channels: Sequence[IsoChannel], *,
 
 def write_isomme(folder: str | os.PathLike[str], test_number: str,
                  channels: Sequence[IsoChannel], *, fields: Mapping[str, Any] | None = None,
-                 comments: Sequence[str] = ()) -> Path:
+                 comments: Sequence[str] = (), impact_speed_mps: float | None = None) -> Path:
     """Write an ISO-MME test into ``folder`` (made if missing); its ``.mme`` path.
 
     Every file is written atomically, all of them inside one output journal:
     an interrupt removes what was written of the test.
     """
-    texts = isomme_texts(test_number, channels, fields=fields, comments=comments)
+    texts = isomme_texts(test_number, channels, fields=fields, comments=comments,
+                         impact_speed_mps=impact_speed_mps)
     base = Path(folder)
     paths = [base / rel for rel in texts]
     with output_journal(paths, defer=True):
