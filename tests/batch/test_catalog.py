@@ -104,6 +104,9 @@ def test_catalog_lists_exports_and_draws(done_batch, tmp_path, capsys):
     (["--surface", "rnd", "--out", "x.gif"], "expected a .png"),
     (["--surface", "rnd", "--metric", "speed", "--out", "x.png"], "--metric 'speed'"),
     (["--out", "x.png"], "give --surface"),
+    (["--fit", "fit-000"], "--fit needs --out"),
+    (["--fit", "nope", "--out", "f.json"], "no fit 'nope' (fits: fit-000, fit-001)"),
+    (["--fit", "fit-000", "--surface", "rnd", "--out", "f.json"], "not both"),
     (["--table", "runs", "--status", "done"], "does not apply"),
     (["--table", "everything"], "invalid choice"),
 ])
@@ -138,3 +141,19 @@ def test_every_stored_point_column_has_a_plot_label():
     from crashlpm.batch.study import METRIC_LABELS
 
     assert set(METRIC_LABELS) == set(POINT_COLUMNS)
+
+
+def test_catalog_writes_a_fit_file_that_predicts_as_the_batch_did(done_batch, tmp_path, capsys):
+    _, _, cat = done_batch
+    out = tmp_path / "fit.json"
+    assert main(["catalog", str(cat), "--fit", "fit-001", "--out", str(out)]) == 0
+    assert "fit fit-001 (" in capsys.readouterr().out
+    stored = {r["name"]: json.loads(r["result_json"]) for r in rows(cat)}
+    assert json.loads(out.read_text()) == stored["fit-001"]
+    # the file is a fit: its prediction is the one the batch recorded
+    assert main(["predict", str(out), "--speeds-kmh", "40,56", "--json"]) == 0
+    now = json.loads(capsys.readouterr().out)["rows"]
+    with Catalog(cat, create=False) as c:
+        then = c.result("predictions", "fit-001/predict")["rows"]
+    assert [r["max_crush_m"] for r in now] == pytest.approx([r["max_crush_m"] for r in then],
+                                                            rel=1e-9)

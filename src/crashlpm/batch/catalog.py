@@ -154,6 +154,33 @@ class Catalog:
         rows = self.db.execute(f"SELECT name, status, config_hash FROM {table}")
         return {r["name"]: r for r in rows}
 
+    def fit_file(self, name: str) -> dict[str, Any]:
+        """The fit file's content of the fit ``name`` (a done row of ``fits``).
+
+        Raises
+        ------
+        InputError
+            naming the catalog: no such fit (with the names there are), or a
+            fit that is not done (its status, and its error where it failed).
+        """
+        from ..errors import InputError
+
+        row = self.db.execute("SELECT status, result_json, error FROM fits WHERE name = ?",
+                              (name,)).fetchone()
+        if row is None:
+            names = [r[0] for r in self.db.execute("SELECT name FROM fits ORDER BY name")]
+            shown = ", ".join(names[:20]) + (", ..." if len(names) > 20 else "")
+            raise InputError(f"{self.path}: no fit {name!r} (fits: {shown or 'none'})")
+        if row["status"] != "done" or row["result_json"] is None:
+            why = f": {row['error']}" if row["error"] else ""
+            raise InputError(f"{self.path}: fit {name!r} is {row['status']}, it has no fit "
+                             f"file{why}")
+        try:
+            return json.loads(row["result_json"])
+        except ValueError as exc:
+            raise FormatError(f"fit {name!r}: its fit file in the catalog is not JSON "
+                              f"({exc})", path=self.path) from None
+
     def result(self, table: str, name: str) -> dict | None:
         row = self.db.execute(f"SELECT result_json FROM {table} WHERE name = ?",
                               (name,)).fetchone()

@@ -4,7 +4,9 @@ Tables: ``fits`` (default), ``predictions``, ``points`` (the studies'
 points) and ``runs``. ``--json`` prints the rows (a fit's ``result`` is its
 fit file); ``--csv OUT.csv`` writes them flat (fits: parameters and both
 metric sets as columns; predictions: one line per predicted speed and
-mass); ``--surface STUDY --out FILE`` draws a study's response surface.
+mass); ``--surface STUDY --out FILE`` draws a study's response surface;
+``--fit NAME --out FIT.json`` writes a fit's file, for ``predict``, ``report``
+and ``simulate``.
 """
 
 from __future__ import annotations
@@ -38,7 +40,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--surface", metavar="STUDY", help="draw the response surface of STUDY")
     p.add_argument("--metric", default=None, metavar="KEY",
                    help="metric of the surface (default max_crush_m)")
-    p.add_argument("--out", metavar="FILE", help="image of --surface (.png, .svg or .pdf)")
+    p.add_argument("--fit", metavar="NAME", help="write the fit file of fit NAME to --out")
+    p.add_argument("--out", metavar="FILE", help="image of --surface (.png, .svg or .pdf), "
+                   "or the fit file of --fit")
     return p
 
 
@@ -148,15 +152,21 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import write_text_atomic
 
-    if args.surface is None and args.out is not None:
-        raise InputError("--out is the image of --surface: give --surface STUDY too "
-                         "(for a table, use --csv)")
+    if args.fit is not None and args.surface is not None:
+        raise InputError("give --fit NAME or --surface STUDY, not both")
+    if args.surface is None and args.fit is None and args.out is not None:
+        raise InputError("--out is the image of --surface or the fit file of --fit: give "
+                         "--surface STUDY or --fit NAME too (for a table, use --csv)")
+    if args.fit is not None and args.out is None:
+        raise InputError("--fit needs --out FIT.json, the fit file to write")
     for option, value in (("--csv", args.csv), ("--out", args.out)):
         if value:
             check_output(value, option=option)
     with Catalog(args.catalog, create=False) as cat:
         if args.surface is not None:
             return _surface(cat, args)
+        if args.fit is not None:
+            return _fit_file(cat, args)
         table = TABLES[args.table]
         if args.status is not None and table in ("study_points", "runs"):
             raise InputError(f"--status does not apply to the {args.table} table")
@@ -173,6 +183,24 @@ def run(args: argparse.Namespace) -> int:
         if args.csv:
             print(f"table written to {args.csv}")
     return 0
+
+
+def _fit_file(cat, args) -> int:
+    """Write the fit file of ``--fit NAME``, checked as ``predict`` reads it."""
+    from ..calibrate import Fit
+
+    data = cat.fit_file(args.fit)
+    fit = Fit.from_dict(data, source=f"{args.catalog}: fit {args.fit!r}")
+    path = fit.save(args.out)
+    print(f"fit {args.fit} ({fit.model}, calibrated at "
+          f"{_calibration(fit)}) written to {path}")
+    return 0
+
+
+def _calibration(fit) -> str:
+    from ..calibrate.result import calibration_tests, calibration_text
+
+    return calibration_text(calibration_tests(fit.data))
 
 
 def _surface(cat, args) -> int:
