@@ -112,3 +112,32 @@ def test_data_checks_read_an_average_in_the_per_test_list(v10146):
     warned = check_fit_channels(args("93+96", 1), stream=io.StringIO())
     assert len(warned) == 1 and "channel 96" in warned[0]
     assert check_fit_channels(args("93+94", 1), stream=io.StringIO()) == []
+
+
+def _two_sensor_csv(tmp_path):
+    """Two floor sensors of one half-sine pulse, one with a single-sample 100 g spike
+    (a loose connector): raw, they differ by 50 g from their mean; filtered, by far less."""
+    t = np.arange(-0.01, 0.2, 1e-4)
+    pulse = np.where((t > 0) & (t < 0.08), -30.0 * np.sin(np.pi * t / 0.08), 0.0)
+    spiked = pulse.copy()
+    spiked[np.argmin(np.abs(t - 0.04))] += 100.0
+    rows = "\n".join(f"{a:.6f},{b:.6f},{c:.6f}" for a, b, c in zip(t, pulse, spiked))
+    path = tmp_path / "two.csv"
+    path.write_text("# crashlpm: mass_kg=1500 speed_kmh=56\ntime_s,left_g,right_g\n" + rows)
+    return path
+
+
+def test_metrics_of_an_average_says_which_spread_is_raw_and_gives_no_channel_number(
+        tmp_path, capsys):
+    path = _two_sensor_csv(tmp_path)
+    code, out, err = run_cli(capsys, ["metrics", str(path), "--channel", "1+2", "--json"])
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["channel"]["number"] is None and doc["channel"]["code"] == "1+2"
+    raw, cond = doc["average"]["spread"], doc["average"]["spread_conditioned"]
+    assert raw["signals"] == "raw" and cond["signals"] == "conditioned"
+    assert raw["max_abs_diff_g"] == pytest.approx(50.0, rel=1e-6)   # spike / 2
+    assert cond["max_abs_diff_g"] < 0.2 * raw["max_abs_diff_g"]      # CFC 60 smooths it
+    code, out, err = run_cli(capsys, ["metrics", str(path), "--channel", "1+2"])
+    line = next(x for x in out.splitlines() if x.startswith("average of channels 1, 2"))
+    assert f"{cond['max_abs_diff_g']:.4g} g conditioned (cfc60), 50 g raw" in line

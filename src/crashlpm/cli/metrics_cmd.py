@@ -3,7 +3,10 @@
 The channel's class (vehicle structure, chest, head, ...) sets the default
 filter (SAE J211-1's class for it) and the metrics printed; the others are
 null in ``--json``. ``--channel 93+94`` (or ``93,94``) averages channels
-and reports the spread between them. Data-quality flags of the channels used are warned
+and reports the spread between them, of the raw signals (``spread``) and of
+the conditioned pulses (``spread_conditioned``); the average, no channel of
+the file, has no ``number`` in ``--json`` (null: its ``code`` names it).
+Data-quality flags of the channels used are warned
 about on stderr and listed in the JSON's ``warnings``.
 """
 
@@ -23,11 +26,34 @@ from .common import (
     print_json,
 )
 
+
+def _label(key: str) -> str:
+    """The declared name, with the symbol where it is not a word of the name."""
+    spec = METRICS[key]
+    return spec.name if spec.symbol.lower() in spec.name.lower() else spec.label
+
+
 #: (key, label, unit) of the printed table: the declared metrics of a pulse
-_ROWS = [(k, METRICS[k].label, METRICS[k].unit)
+_ROWS = [(k, _label(k), METRICS[k].unit)
          for k in ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
                    "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "asi_class",
                    "thiv_kmh", "phd_g", "excursion_m", "excursion_time_s")]
+
+
+def _conditioned_spread(test, channels, **options) -> dict:
+    """The spread between the averaged channels' conditioned pulses (each through the
+    same chain as their mean; same step, from contact), g, over the span they share."""
+    import numpy as np
+
+    from ..analysis import analyze_channel
+    from ..io.combine import spread
+
+    kins = [analyze_channel(test, c, **options).pulse.kinematics for c in channels]
+    n = min(k.a.size for k in kins)
+    out = {"signals": "conditioned",
+           **spread(np.vstack([np.asarray(k.a[:n], float) for k in kins]))}
+    out["t_span_s"] = [float(kins[0].t[0]), float(kins[0].t[n - 1])]
+    return out
 
 
 def _contact(text: str):
@@ -96,8 +122,15 @@ def run(args: argparse.Namespace) -> int:
     if args.csv:
         write_pulse_csv(args.csv, res.pulse,
                         mass_kg=None if res.vehicle is None else res.vehicle.mass_kg)
+    if res.average is not None:  # the spread after conditioning, beside the raw one
+        res.average["spread_conditioned"] = _conditioned_spread(
+            test, res.average["channels"], filter=args.filter, contact=args.contact,
+            sign=args.sign)
     if args.json:
-        print_json(res.to_dict())
+        out = res.to_dict()
+        if res.average is not None:  # no channel of the file: named by its code alone
+            out["channel"]["number"] = None
+        print_json(out)
         return 0
     info = res.channel
     m = res.metrics_dict()
@@ -121,10 +154,13 @@ def run(args: argparse.Namespace) -> int:
         print("excursion: no vehicle structure x channel to measure it against "
               "(give --reference N)")
     if res.average is not None:
-        sp = res.average["spread"]
+        nan = float("nan")
+        raw, cond = res.average["spread"], res.average["spread_conditioned"]
         print(f"average of channels {', '.join(map(str, res.average['channels']))}: largest "
-              f"difference from the mean {sp.get('max_abs_diff_g', float('nan')):.4g} g, "
-              f"rms {sp.get('rms_diff_g', float('nan')):.4g} g")
+              f"difference from the mean {cond.get('max_abs_diff_g', nan):.4g} g conditioned "
+              f"({p.filter}), {raw.get('max_abs_diff_g', nan):.4g} g raw; rms "
+              f"{cond.get('rms_diff_g', nan):.4g} g conditioned, "
+              f"{raw.get('rms_diff_g', nan):.4g} g raw")
         for key, label, unit in _ROWS:
             per = res.average["metrics"].get(key)
             if key in shown and per is not None:

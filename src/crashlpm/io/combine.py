@@ -21,7 +21,7 @@ from ..errors import ChannelError, InputError
 from ..units import G
 from .test import Channel, ChannelInfo, CrashTest
 
-__all__ = ["AveragedChannel", "average_channels"]
+__all__ = ["AveragedChannel", "average_channels", "spread"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,11 +37,19 @@ class AveragedChannel:
     channels : tuple of ChannelInfo
         The channels averaged.
     spread : dict
-        ``max_abs_diff_g`` (largest difference of any channel from the
-        mean, raw signals, g), ``rms_diff_g`` (rms difference of the channels
-        from the mean, g), ``rms_between_g`` (rms difference between the
-        channels, every pair: for two channels the rms of ``a - b``, g) and
-        ``t_span_s`` (the common span averaged over).
+        Of the raw signals (as the files hold them: before bias removal and
+        filtering; ``"signals": "raw"`` says so): ``max_abs_diff_g``
+        (largest difference of any channel from the mean, g),
+        ``rms_diff_g`` (rms difference of the channels from the mean, g),
+        ``rms_between_g`` (rms difference between the channels, every pair:
+        for two channels the rms of ``a - b``, g) and ``t_span_s`` (the
+        common span averaged over). :func:`spread` gives the same of the
+        conditioned pulses.
+
+    An average is no channel of the file: its ``info.number`` is one past the
+    file's last channel (a key for the test's cache only); its name is its
+    ``code``, ``"93+94"``, and the JSON of ``crashlpm metrics`` gives it no
+    number (null).
     """
 
     test: CrashTest
@@ -88,17 +96,11 @@ def average_channels(test: CrashTest, keys) -> AveragedChannel:
     t = base.time[keep]
     stack = np.vstack([np.interp(t, c.time, c.values) for c in chans])
     mean = stack.mean(axis=0)
-    diff = stack - mean
-    scale = G if infos[0].quantity == "acceleration" else 1.0
-    unit = "g" if scale == G else infos[0].unit
-    # every pair's difference (for two channels: a - b), the spread between the sensors
-    pairs = [stack[i] - stack[j] for i in range(len(chans)) for j in range(i + 1, len(chans))]
-    spread = {
-        f"max_abs_diff_{unit}": float(np.abs(diff).max() / scale),
-        f"rms_diff_{unit}": float(np.sqrt(np.mean(diff ** 2)) / scale),
-        f"rms_between_{unit}": float(np.sqrt(np.mean(np.square(pairs))) / scale),
-        "t_span_s": [float(t[0]), float(t[-1])],
-    }
+    accel = infos[0].quantity == "acceleration"
+    spread_raw = {"signals": "raw",
+                  **spread(stack, unit="g" if accel else infos[0].unit,
+                           scale=G if accel else 1.0),
+                  "t_span_s": [float(t[0]), float(t[-1])]}
     number = max(c.number for c in test.channels) + 1
     code = "+".join(str(n) for n in numbers)
     first = infos[0]
@@ -119,4 +121,19 @@ def average_channels(test: CrashTest, keys) -> AveragedChannel:
     cache = dict(test._cache)
     cache[number] = Channel(info=info, time=t, values=mean)
     new = dataclasses.replace(test, channels=test.channels + (info,), _cache=cache)
-    return AveragedChannel(test=new, info=info, channels=tuple(infos), spread=spread)
+    return AveragedChannel(test=new, info=info, channels=tuple(infos), spread=spread_raw)
+
+
+def spread(stack, *, unit: str = "g", scale: float = G) -> dict[str, float]:
+    """The spread between signals on one time base (rows of ``stack``, SI):
+    ``max_abs_diff_<unit>`` (largest difference of any from their mean),
+    ``rms_diff_<unit>`` (rms difference from the mean) and ``rms_between_<unit>``
+    (rms of every pair's difference: for two, of ``a - b``), in ``unit`` (SI
+    divided by ``scale``: g for accelerations)."""
+    stack = np.asarray(stack, dtype=float)
+    diff = stack - stack.mean(axis=0)
+    n = stack.shape[0]
+    pairs = [stack[i] - stack[j] for i in range(n) for j in range(i + 1, n)]
+    return {f"max_abs_diff_{unit}": float(np.abs(diff).max() / scale),
+            f"rms_diff_{unit}": float(np.sqrt(np.mean(diff ** 2)) / scale),
+            f"rms_between_{unit}": float(np.sqrt(np.mean(np.square(pairs))) / scale)}
