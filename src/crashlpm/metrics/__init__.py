@@ -33,6 +33,7 @@ from .acceleration import Clip, Peak, clip3ms, peak_acceleration
 from .barrier import BarrierMetrics, barrier_metrics, permanent_crush
 from .head import HIC, hic, hic15, hic36, resultant
 from .kinematics import CrushMetrics, crush
+from .missed import MetricMiss, missed_metrics
 from .occupant import OLC, THIV, olc, thiv
 from .rating import ISO18571Rating, iso18571
 from .restraint import OccupantRestraintMetrics, occupant_restraint_metrics
@@ -44,6 +45,8 @@ from .summary import HeadMetrics, PulseMetrics, head_metrics, pulse_metrics
 METRIC_KEYS = (*_ROW_KEYS, *BARRIER_KEYS)
 
 __all__ = [
+    "MetricMiss",
+    "missed_metrics",
     "METRIC_KEYS",
     "METRICS",
     "MetricSpec",
