@@ -73,7 +73,32 @@ def test_simulate_text_output(tmp_path, capsys):
     code, out, _ = run_cli(capsys, ["simulate", "--model", "kelvin-piecewise", "--params",
                                  params, "--mass-kg", "1739", "--speed-kmh", "72"])
     assert code == 0
-    assert "max_crush_m" in out and "kelvin-piecewise" in out
+    assert "kelvin-piecewise" in out and "at 72 km/h, 1739 kg" in out
+    # labelled rows with their units, as predict and metrics print them, not raw keys
+    assert "max_crush_m" not in out and "thiv_kmh" not in out
+    assert any(line.startswith("max dynamic crush Cm") and line.rstrip().endswith(" m")
+               for line in out.splitlines())
+    assert any(line.startswith("theoretical head impact velocity THIV")
+               and line.rstrip().endswith("km/h") for line in out.splitlines())
+
+
+def test_simulate_outside_the_calibrated_range_warns_in_predicts_words(tmp_path, capsys):
+    fit = write_input(tmp_path, "fit.json", {"model": "kelvin-linear",
+                                             "parameters": {"k": 1e6, "c": 2e4},
+                                             "mass_kg": 1500.0, "speed_kmh": 56.0})
+    code, out, err = run_cli(capsys, ["simulate", "--params", fit, "--speed-kmh", "72"])
+    assert code == 0, err
+    sim = [line for line in out.splitlines() if line.startswith("warning: ")]
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "72"])
+    pred = [line for line in out.splitlines() if line.startswith("warning: ")]
+    assert sim == pred == ["warning: 72 km/h: speed outside the calibrated range "
+                           "(54.32-57.68 km/h)"]
+    code, out, err = run_cli(capsys, ["simulate", "--params", fit, "--speed-kmh", "72",
+                                      "--json"])
+    assert json.loads(out)["warnings"] == [pred[0].removeprefix("warning: ")]
+    # inside the range: nothing to warn of
+    code, out, err = run_cli(capsys, ["simulate", "--params", fit, "--json"])
+    assert json.loads(out)["warnings"] == []
 
 
 @pytest.mark.parametrize("argv_tail, content, message", [

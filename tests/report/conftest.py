@@ -60,7 +60,10 @@ TWO_TESTS = {
                "metrics_model": {"max_crush_m": 0.6312}},
               {"path": "embedded:demo64", "channel": 1, "mass_kg": 1500.0, "speed_kmh": 64.0,
                "metrics_test": {"max_crush_m": 0.7014},
-               "metrics_model": {"max_crush_m": 0.7213}}]}
+               "metrics_model": {"max_crush_m": 0.7213}}],
+    "ensemble": [{"origin": "best", "parameters": {"k": 1.3e6, "c": 1.0e4}},
+                 {"parameters": {"k": 1.25e6, "c": 1.1e4}},
+                 {"parameters": {"k": 1.36e6, "c": 0.9e4}}]}
 
 
 @pytest.fixture(scope="session")

@@ -148,3 +148,14 @@ def test_a_diverged_row_is_marked_at_the_top_edge(soft_fit):
         assert len(marks) == 1 and np.allclose(marks[0].get_offsets(), [[90.0, 0.95]])
     finally:
         rep.close()
+
+
+def test_the_ensemble_band_of_the_calibration_run_is_shaded_and_edged(two_test_fit):
+    rep = build_fit_report(two_test_fit, speeds_kmh=[56])
+    rep.close()
+    kin = rep.figures["kinematics"]
+    bands = [c for ax in kin.axes for c in ax.collections if c.get_gid() == "ensemble-band"]
+    assert len(bands) == 3                       # acceleration, velocity, displacement
+    for b in bands:
+        assert b.get_facecolor()[0][3] >= 0.3    # alpha: visible against white
+        assert b.get_edgecolor()[0][3] >= 0.8 and b.get_linewidth()[0] > 0

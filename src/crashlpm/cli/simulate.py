@@ -18,7 +18,7 @@ import math
 from collections.abc import Mapping
 
 from ..errors import FormatError, InputError
-from ..metricspec import METRIC_KEYS
+from ..metricspec import METRIC_KEYS, METRICS
 from ..predict.fitfile import load_parameters
 from ..predict.fitfile import positive_number as _number
 from .common import (
@@ -155,6 +155,27 @@ def as_fit(args: argparse.Namespace):
     return Fit.from_dict(built, source=args.params), run
 
 
+def _label(key: str) -> str:
+    """A metric's declared name, with its symbol where it is not a word of the name."""
+    spec = METRICS[key]
+    return spec.name if spec.symbol.lower() in spec.name.lower() else spec.label
+
+
+def _prediction_warnings(fit, masses, args) -> tuple[list[str], list[str]]:
+    """The warnings and notes ``crashlpm predict`` gives this run (outside the
+    calibrated range, a line extrapolated or clamped, ...), in its words: the run
+    as a one-row prediction."""
+    from ..predict import predict
+
+    v2 = masses.get("speed2_mps")
+    pred = predict(fit, points=[(masses["mass_kg"], masses["speed_mps"] * 3.6)],
+                   mass2_kg=masses.get("mass2_kg"),
+                   speed2_kmh=None if v2 is None else v2 * 3.6,
+                   extrapolation=args.extrapolation, scheme=args.scheme, dt_s=args.dt,
+                   duration_s=args.duration, band=False)
+    return list(pred.warnings), list(pred.notes)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..analysis import barrier_force, run_metrics
     from ..errors import ParameterError
@@ -190,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
         "metrics": metrics[0],
         "series": series,
     }
+    warnings, notes = _prediction_warnings(fit, masses, args) if finite else ([], [])
+    payload["warnings"] = warnings
     barrier = barrier_force(res)
     if barrier is not None:
         payload["barrier"] = barrier
@@ -200,17 +223,22 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(payload)
         return 0
-    print(f"{model.name} {model.options()}  scheme {res.scheme}, dt {res.dt_s:g} s, "
+    opts = ", ".join(f"{k} {v}" for k, v in model.options().items())
+    print(f"{model.name} ({opts}) at {masses['speed_mps'] * 3.6:.4g} km/h, "
+          f"{masses['mass_kg']:g} kg; scheme {res.scheme}, dt {res.dt_s:g} s, "
           f"{res.t.size} samples")
     rows = []
     keys = METRIC_KEYS
     if any("crush_share_m" in m for m in metrics):   # two-vehicle: each car's part
         keys += ("crush_share_m",)
     for k in keys:
-        rows.append([k] + [m.get(k) for m in metrics])
-    print(format_table(["metric"] + [b.name for b in res.bodies], rows))
-    for note in res.notes:
+        rows.append([_label(k)] + [m.get(k) for m in metrics] + [METRICS[k].unit])
+    print(format_table(["metric"] + [b.name for b in res.bodies] + ["unit"], rows,
+                       align="l" + "r" * len(res.bodies) + "l"))
+    for note in dict.fromkeys([*res.notes, *notes]):
         print(f"note: {note}")
+    for w in warnings:
+        print(f"warning: {w}")
     for line in written:
         print(line)
     return 0

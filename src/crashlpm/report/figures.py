@@ -59,13 +59,13 @@ def curves_figure(series, *, band=None):
         for ax, y in zip(axes, (np.asarray(a) / G, v, x)):
             ax.plot(t, y, color=colour, label=label, gid=f"{kind}-line", **style)
     if band is not None:  # shaded and edged, so that a narrow band still shows
+        from matplotlib.colors import to_rgba
+
         for ax, (lo, hi), scale in zip(axes, band[1:], (1 / G, 1.0, 1.0)):
-            ax.fill_between(band[0], lo * scale, hi * scale, color=PALETTE["model"],
-                            alpha=0.35, lw=0, label="model: ensemble band", zorder=1,
-                            gid="ensemble-band")
-            for edge in (lo, hi):
-                ax.plot(band[0], edge * scale, color=PALETTE["model"], lw=0.7, alpha=0.9,
-                        zorder=1)
+            ax.fill_between(band[0], lo * scale, hi * scale,
+                            facecolor=to_rgba(PALETTE["model"], 0.35),
+                            edgecolor=to_rgba(PALETTE["model"], 0.9), lw=0.7,
+                            label="model: ensemble band", zorder=1, gid="ensemble-band")
     for ax, lab in zip(axes, ("acceleration (g)", "velocity (m/s)", "displacement (m)")):
         ax.set_xlabel("time from contact (s)")
         ax.set_ylabel(lab)
