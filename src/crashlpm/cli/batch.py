@@ -17,6 +17,7 @@ import argparse
 import sys
 
 from .common import check_output, format_table, positive_float, print_json, whole_number
+from .help_text import ExamplesFormatter, examples
 
 __all__ = ["add_parser", "run"]
 
@@ -25,7 +26,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "batch", help="run the fits, predictions and studies of a manifest",
         description="Run every fit, prediction and parameter study of a TOML manifest on "
-        "Dask workers and record the results in a SQLite catalog; a second run resumes.")
+        "Dask workers and record the results in a SQLite catalog; a second run resumes.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm batch examples/batch-demo.toml --workers 2",
+        "crashlpm batch manifest.toml --workers 0 --catalog runs.sqlite"))
     p.add_argument("manifest", metavar="MANIFEST", help="TOML manifest (see docs/batch.md)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="address of a running Dask scheduler, e.g. tcp://host:8786 or "

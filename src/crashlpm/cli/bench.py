@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 
 from .common import positive_float, print_json, whole_number
+from .help_text import ExamplesFormatter, examples
 
 __all__ = ["add_parser", "run"]
 
@@ -19,7 +20,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="time the simulation engine against a plain Python loop",
                        description="Model steps per second of the compiled engine "
                        "(kelvin-piecewise, objective in the kernel) and of a plain Python "
-                       "loop of the same model, measured in the same run.")
+                       "loop of the same model, measured in the same run.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm bench",
+        "crashlpm bench --model two-vehicle --json"))
     p.add_argument("--model", default="kelvin-piecewise", metavar="NAME",
                    help="model family to time (default kelvin-piecewise, against a plain "
                    "Python loop; any other against kelvin-piecewise's kernel in the same run)")

@@ -17,6 +17,7 @@ import io
 import json
 
 from .common import check_output, format_table, print_json
+from .help_text import ExamplesFormatter, examples
 
 __all__ = ["add_parser", "run", "flat_rows"]
 
@@ -29,7 +30,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "catalog", help="list and export the results of batches",
         description="List the rows of a batch catalog, export them as CSV or JSON, or draw "
-        "a parameter study's response surface.")
+        "a parameter study's response surface.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm catalog crashlpm.sqlite --csv fits.csv",
+        "crashlpm catalog crashlpm.sqlite --fit fit-000 --out fit-000.json"))
     p.add_argument("catalog", metavar="CATALOG", help="SQLite catalog of 'crashlpm batch'")
     p.add_argument("--table", choices=tuple(TABLES), default="fits",
                    help="fits (default), predictions, points (of studies) or runs")

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from ..metricspec import SWEEP_KEYS
+from .help_text import ExamplesFormatter, examples
 
 DEMO_SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
 
@@ -29,7 +30,9 @@ DEMO_SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="run the pipeline on the embedded test and write a report",
                        description="Fit, predict and report on crashlpm's embedded "
-                       "synthetic crash test.")
+                       "synthetic crash test.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm demo --out crashlpm-demo"))
     p.add_argument("--out", default="crashlpm-demo", metavar="DIR",
                    help="output folder (default: ./crashlpm-demo)")
     p.add_argument("--seed", type=int, default=0, help="calibration seed (default 0)")

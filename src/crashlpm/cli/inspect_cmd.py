@@ -12,13 +12,17 @@ from __future__ import annotations
 import argparse
 
 from .common import add_test_options, format_table, load_test, print_json
+from .help_text import ExamplesFormatter, examples
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("inspect", help="show a test's metadata and channel table",
                        description="Show a crash test's metadata, vehicles and channel "
                        "table (units and location codes decoded, data-quality flags), "
-                       "including channels listed without a data file.")
+                       "including channels listed without a data file.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm inspect embedded:demo",
+        "crashlpm inspect v10146 --json"))
     add_test_options(p, channel=False)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--header-only", action="store_true",

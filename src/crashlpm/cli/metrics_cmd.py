@@ -25,6 +25,7 @@ from .common import (
     pick_channel,
     print_json,
 )
+from .help_text import ExamplesFormatter, examples
 
 
 def _label(key: str) -> str:
@@ -77,7 +78,10 @@ def _sign(text: str):
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("metrics", help="pulse metrics of one acceleration channel",
                        description="Condition one acceleration channel (bias, filter, "
-                       "sign, contact) and compute its crash pulse metrics.")
+                       "sign, contact) and compute its crash pulse metrics.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm metrics embedded:demo --channel 1",
+        "crashlpm metrics v10146 --channel 93+94 --json"))
     add_test_options(p)
     for action in p._actions:  # the one command where a comma list also averages
         if action.dest == "channel":

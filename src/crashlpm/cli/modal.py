@@ -14,6 +14,7 @@ import argparse
 
 from ..errors import InputError
 from .common import format_table, print_json
+from .help_text import ExamplesFormatter, examples
 from .simulate import add_run_options, resolve
 
 __all__ = ["add_parser", "run"]
@@ -22,7 +23,13 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("modal", help="state space, poles and transfer function of double-smd",
                        description="Linear analysis of the double spring-mass-damper model "
-                       "(chassis M1 = --mass-kg, compartment M2 = --mass2-kg).")
+                       "(chassis M1 = --mass-kg, compartment M2 = --mass2-kg). Only "
+                       "double-smd is linear: the other models' elements are piecewise, "
+                       "rate-dependent or unload plastically, and have no state matrix.",
+                       formatter_class=ExamplesFormatter, epilog=examples(
+                           "crashlpm modal --model double-smd --params P.json "
+                           "--mass-kg 1200 --mass2-kg 300",
+                           "crashlpm modal --params double-smd-fit.json --json"))
     add_run_options(p, modal=True)
     return p
 

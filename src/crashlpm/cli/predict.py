@@ -22,6 +22,7 @@ from .fit_options import (
     fit_path,
     list_type,
 )
+from .help_text import ExamplesFormatter, examples
 from .series_out import add_series_options, check_series_options, write_prediction_pulses
 
 __all__ = ["add_parser", "run"]
@@ -33,7 +34,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "predict", help="run a fitted model at other speeds and masses",
         description="Predict crash-pulse metrics at other impact speeds and masses from a "
-        "fit file (Munyazikwiye et al. 2018: calibrate at one speed, predict the others).")
+        "fit file (Munyazikwiye et al. 2018: calibrate at one speed, predict the others).",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm predict fit.json --speeds-kmh 40,48,56,64,72",
+        "crashlpm predict fit.json --speeds-kmh 56 --mass-kg 1300,1500,1700 --csv sweep.csv"))
     add_fit_argument(p, what="fit file of 'crashlpm fit' (or model, parameters, mass_kg, "
                      "speed_kmh)")
     add_speeds_option(p, help=f"impact speeds, km/h, comma-separated (default {DEFAULT_SPEEDS})")

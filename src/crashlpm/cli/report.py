@@ -7,6 +7,7 @@ import argparse
 
 from .common import check_output
 from .fit_options import add_extrapolation_option, add_speeds_option
+from .help_text import ExamplesFormatter, examples
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -16,8 +17,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
                        "and model curves, force-crush, characteristics, speed sweep, "
                        "parameters, metrics, history, provenance. Given several fit files, "
                        "one report compares them: curves and predictions overlaid, each fit "
-                       "in its own colour, parameters and metrics side by side. Units: SI "
-                       "(m, s, m/s, N, kg; accelerations in g).")
+                       "in its own colour, parameters and metrics side by side. Units as "
+                       "on the command line: impact speeds and THIV in km/h, velocities "
+                       "m/s, m, s, N, kg; accelerations in g.",
+                       formatter_class=ExamplesFormatter, epilog=examples(
+                           "crashlpm report fit.json --out report.html",
+                           "crashlpm report a.json b.json -o compare.html --figures figs/"))
     p.add_argument("fit", nargs="*", metavar="FIT.json",
                    help="fit file (crashlpm fit, or hand-written); several: a comparison")
     p.add_argument("--params", dest="params_option", default=None, metavar="FIT.json",

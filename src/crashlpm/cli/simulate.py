@@ -30,16 +30,27 @@ from .common import (
     print_json,
 )
 from .fit_options import add_extrapolation_option, add_fit_argument, add_speeds_option, fit_path
+from .help_text import ExamplesFormatter, examples
 from .series_out import add_series_options, check_series_options, write_simulation
 
 __all__ = ["add_parser", "run", "load_parameters", "add_run_options"]
 
 
+#: every model of the registry (crashlpm.models.MODELS; a test keeps the two the same),
+#: spelled here so that building the parser imports no model
+MODEL_NAMES = ("front-structure", "kelvin-linear", "kelvin-cubic", "kelvin-piecewise",
+               "occupant", "two-vehicle", "double-smd", "body-engine")
+
+
 def add_run_options(p: argparse.ArgumentParser, *, modal: bool = False) -> None:
     """``--model``, ``--params`` and the masses, shared with ``modal``."""
-    p.add_argument("--model", metavar="NAME",
-                   help="kelvin-linear, kelvin-cubic, kelvin-piecewise, occupant, two-vehicle, "
-                   "double-smd (default: the fit file's)")
+    if modal:
+        p.add_argument("--model", metavar="NAME",
+                       help="double-smd, the one model with a linear state space (default: "
+                       "the fit file's, which must be a double-smd fit)")
+    else:
+        p.add_argument("--model", metavar="NAME",
+                       help=f"{', '.join(MODEL_NAMES)} (default: the fit file's)")
     add_fit_argument(p, what="{name: value} in SI units, or a fit file")
     p.add_argument("--mass-kg", type=positive_float, metavar="M",
                    help="mass of the (first) vehicle, kg; double-smd: chassis M1")
@@ -120,7 +131,10 @@ def resolve(args: argparse.Namespace, *, modal: bool = False):
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="one run of a model with given parameters",
                        description="Simulate a lumped-parameter model with given parameters "
-                       "and print its metrics and time series.")
+                       "and print its metrics and time series.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm simulate --params fit.json --speed-kmh 64 --csv run64.csv",
+        "crashlpm simulate --model kelvin-linear --params p.json --mass-kg 1500 --speed-kmh 56 --json"))
     add_run_options(p)
     p.add_argument("--scheme", default=None, choices=("verlet", "euler-seed", "rk4"),
                    help="integration scheme (default: the fit's, else verlet; euler-seed: "
