@@ -35,4 +35,4 @@ def test_python_examples_run(doc, short_search, tmp_path, monkeypatch, capsys):
     for code in blocks:
         exec(compile(code, doc, "exec"), {"__name__": "__doc_example__"})
     assert (tmp_path / "demo.json").is_file() and (tmp_path / "demo.html").is_file()
-    assert "kelvin-piecewise" in capsys.readouterr().out
+    assert "Fit(model=" in capsys.readouterr().out   # print(fit): the calibrated model
