@@ -159,3 +159,27 @@ def test_the_ensemble_band_of_the_calibration_run_is_shaded_and_edged(two_test_f
     for b in bands:
         assert b.get_facecolor()[0][3] >= 0.3    # alpha: visible against white
         assert b.get_edgecolor()[0][3] >= 0.8 and b.get_linewidth()[0] > 0
+
+
+def test_rows_beyond_the_tested_crush_are_marked_in_table_and_figure():
+    from crashlpm.report import figures as F
+    from crashlpm.report.tables import sweep_table
+
+    rows = [{"speed_kmh": v, "mass_kg": 1500.0, "max_crush_m": cm, "asi": 1.0 + v / 100,
+             "envelope": env, "extrapolated": ext, "flags": {}}
+            for v, cm, env, ext in ((56, 0.63, "inside", []), (72, 0.80, "outside", ["crush"]))]
+    html = sweep_table(rows)
+    marked = re.findall(r"<tr class=outside>(.*?)</tr>", html)
+    assert len(marked) == 1 and marked[0].startswith("<td>72</td>")
+    assert "beyond the crush the calibration tests reached (crush extrapolated)" in marked[0]
+    fig = F.sweep_figure([{"label": "prediction", "colour": PALETTE["prediction"],
+                           "speed_mps": np.array([56, 72]) / 3.6, "cm": np.array([0.63, 0.8]),
+                           "asi": np.array([1.56, 1.72]), "excluded": np.array([False, False]),
+                           "outside": np.array([False, True])}])
+    try:
+        for ax, y in zip(fig.axes, (0.8, 1.72)):
+            (m,) = [c for c in ax.collections if c.get_gid() == "outside-marker"]
+            assert np.allclose(m.get_offsets(), [[72, y]])
+            assert "beyond the tested crush" in [t.get_text() for t in ax.get_legend().texts]
+    finally:
+        F.close(fig)
