@@ -87,3 +87,25 @@ def test_the_sweep_marks_each_calibration_speed(report):
     marked = [re.match(r"<td>([0-9.]+)</td>", r).group(1)
               for r in re.findall(r"<tr[^>]*>(.*?)</tr>", table)[1:] if "calibration test" in r]
     assert marked == ["56", "64"]
+
+
+def test_the_comparison_draws_and_tabulates_each_test_of_each_fit(two_test_fit, demo_fit):
+    from crashlpm.report.compare import build_compare_report
+
+    rep = build_compare_report([two_test_fit, demo_fit], speeds_kmh=[56, 64])
+    rep.close()
+    head = re.search(r"<h2>Metrics</h2><table><tr>(.*?)</tr>", rep.html).group(1)
+    cols = re.findall(r"<th>(.*?)</th>", head)[1:]
+    assert cols == ["two: test 1 (56 km/h)", "two: model at test 1 (56 km/h)",
+                    "two: test 2 (64 km/h)", "two: model at test 2 (64 km/h)",
+                    "fit: test", "fit: model"]
+    vel = rep.figures["kinematics"].axes[1]
+    models = {ln.get_label(): ln.get_ydata()[0] for ln in vel.lines
+              if ln.get_gid() == "model-line"}
+    assert models == pytest.approx({"two: model at test 1 (56 km/h)": 56 / 3.6,
+                                    "two: model at test 2 (64 km/h)": 64 / 3.6,
+                                    "fit: model": 56 / 3.6}, rel=2e-3)
+    cal = {ln.get_label() for ln in rep.figures["sweep"].axes[0].lines
+           if ln.get_gid() == "calibration-line"}
+    assert cal == {"calibration two: test 1 (56 km/h)", "calibration two: test 2 (64 km/h)",
+                   "fit: calibration speed 56 km/h"}

@@ -53,32 +53,31 @@ def build_compare_report(fits: Sequence[Any], *, speeds_kmh: Sequence[float] | N
     series, models_xf, tests_xf = [], [], []
     for i, (d, lab, col) in enumerate(zip(data, labels, colours)):
         many = len(d.tests) > 1
-        for j, tr in enumerate(d.tests):
+        for tr in d.tests:
             at = f" at {tr.label}" if many else ""
             if tr.test and (not shared or i == 0):
                 name, t, a, v, x = tr.test[0]
-                tcol = PALETTE["test"] if shared else col
-                if many:  # tests told apart by their own colours
-                    tcol = tr.colour
+                tcol = PALETTE["test"] if shared else col   # each test named in the legend
                 series.append(((f"{tr.label}: {name}" if many else f"test: {name}")
                                if shared else f"{lab}: {tr.label}", t, a, v, x, tcol, "test"))
                 tests_xf.append(((tr.label if many else "test") if shared
                                  else f"{lab}: {tr.label}", tr.test[0][4],
                                  -tr.mass_kg * tr.test[0][2], tcol))
             name, t, a, v, x = tr.bodies[0]
-            ls_col = col if j == 0 else tr.model_colour if len(data) == 1 else col
-            series.append((f"{lab}: model{at}", t, a, v, x, ls_col, "model"))
-            models_xf.append((f"{lab}: model{at}", tr.crush, tr.force, ls_col))
+            series.append((f"{lab}: model{at}", t, a, v, x, col, "model"))
+            models_xf.append((f"{lab}: model{at}", tr.crush, tr.force, col))
     figs: dict[str, Any] = {"kinematics": F.curves_figure(series)}
     d0 = data[0]
     figs["force_crush"] = F.force_crush_figure(None, None, models=models_xf,
                                                tests=tests_xf if shared else None)
     speeds = {round(tr.speed_kmh, 6) for d in data for tr in d.tests}
-    cal = (d0.checked.speed_mps if len(speeds) == 1 else list({
-        round(tr.speed_kmh, 6): (tr.speed_kmh / 3.6, tr.label if shared else lab
-                                 if len(d.tests) == 1 else f"{lab}: {tr.label}",
-                                 tr.colour if shared else col)
-        for d, lab, col in zip(data, labels, colours) for tr in d.tests}.values()))
+    if len(speeds) == 1:
+        cal = d0.checked.speed_mps
+    elif shared:  # the tests the fits share, once each
+        cal = [(tr.speed_kmh / 3.6, tr.label, PALETTE["calibration"]) for tr in d0.tests]
+    else:  # every fit's tests, in the fit's colour
+        cal = [(tr.speed_kmh / 3.6, lab if len(d.tests) == 1 else f"{lab}: {tr.label}", col)
+               for d, lab, col in zip(data, labels, colours) for tr in d.tests]
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label=lab, colour=col, excluded_colour=col)
          for d, lab, col in zip(data, labels, colours)],
@@ -129,7 +128,7 @@ def _body(data, labels, colours, figs, shared, notes) -> str:
                  + "</tr>" for k in keys)
     note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in notes)
     return f"""<h2>Fits compared</h2>
-<table id=fits><tr><th>fit</th><th>summary</th><th>file</th><th>ISO 18571 overall</th></tr>
+<table id=fits><tr><th>fit</th><th class=l>summary</th><th class=l>file</th><th>ISO 18571 overall</th></tr>
 {fits}</table>
 {note}
 <h2>Test and model</h2>{svg['kinematics']}

@@ -224,7 +224,8 @@ def summary(d: FitData) -> str:
 
     fit, e = d.fit, html.escape
     tests = calibration_tests(fit)
-    return (f"Model <b>{e(d.model.name)}</b> {e(plain(fit.get('model_options', {})))} "
+    opts = plain(fit.get("model_options") or {})
+    return (f"Model <b>{e(d.model.name)}</b>{f' ({e(opts)})' if opts else ''} "
             f"calibrated at {e(calibration_text(tests))}"
             f"{f' ({len(tests)} tests)' if len(tests) > 1 else ''}"
             f"{_cost(fit.get('cost'), fit)}.")
@@ -328,8 +329,9 @@ def _page(d: FitData, figs) -> str:
     note = "".join(f"<p class=note>{e(si_text(n))}</p>" for n in d.notes)
     title = (fit.get("provenance") or {}).get("title") or fit.get("model")
     svg = {k: _svg(f) for k, f in figs.items()}
-    char = (f"<h2>Stiffness and damping characteristics</h2>{svg['characteristics']}"
-            if "characteristics" in svg else "")
+    what = ("Characteristics of the front structure" if isinstance(d.characteristics, dict)
+            else "Stiffness and damping characteristics")
+    char = (f"<h2>{what}</h2>{svg['characteristics']}" if "characteristics" in svg else "")
     hist = (f"<h2>Optimizer history</h2>{svg['history']}" if "history" in svg else "")
     barrier = (f"<h2>Barrier force</h2>{svg['barrier']}" if "barrier" in svg else "")
     body = f"""<p>{summary(d)}</p>

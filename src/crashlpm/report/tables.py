@@ -140,15 +140,16 @@ def parameters_table(model, columns: Sequence[tuple[str, dict]], *,
             f"{''.join(rows)}</table>")
 
 
-def plain(v: Any) -> str:
-    """A provenance value as a person reads it: an object as ``key value; ...``, a
-    list comma-separated, numbers to 4 significant digits (JSON only for what is
-    neither)."""
+def plain(v: Any, *, _nested: bool = False) -> str:
+    """A provenance value as a person reads it: an object as ``key value; ...`` (one
+    inside another in parentheses, comma-separated), a list comma-separated,
+    numbers to 4 significant digits."""
     if isinstance(v, dict):
-        return "; ".join(f"{k.replace('_', ' ')} {plain(x)}" for k, x in v.items()
-                         if x is not None and x != [] and x != {})
+        items = [f"{k} {plain(x, _nested=True)}" for k, x in v.items()
+                 if x is not None and x != [] and x != {}]
+        return f"({', '.join(items)})" if _nested else "; ".join(items)
     if isinstance(v, (list, tuple)):
-        return ", ".join(plain(x) for x in v)
+        return ", ".join(plain(x, _nested=True) for x in v)
     if isinstance(v, float):
         return f"{v:.4g}"
     return str(v)
