@@ -22,9 +22,9 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
-__all__ = ["MetricSpec", "METRICS", "METRIC_KEYS", "MODEL_METRIC_KEYS", "BARRIER_KEYS", "SWEEP_KEYS", "FIT_SUMMARY_KEYS",
+__all__ = ["MetricSpec", "METRICS", "MK", "METRIC_KEYS", "MODEL_METRIC_KEYS", "BARRIER_KEYS", "SWEEP_KEYS", "FIT_SUMMARY_KEYS",
            "KINDS", "metric", "heading", "clip_band", "in_domain", "keys_for_kind"]
 
 _INF = math.inf
@@ -134,6 +134,14 @@ _DECLARED = (
     _m("engine_strike_time_s", "time the engine strikes", "engine strike", "s", kinds=_MODEL),
     _m("crush_share_m", "own share of the mutual crush", "own crush", "m", kinds=_MODEL),
     _m("energy_absorbed_j", "energy absorbed by the front", "energy", "J", kinds=_MODEL),
+    # of a front-structure run to its largest crush (crashlpm.models.front_energy)
+    _m("crush_work_j", "crush work to the max crush", "crush work", "J", kinds=_MODEL),
+    _m("table_crush_work_j", "force table's crush work", "table work", "J", kinds=_MODEL),
+    _m("rate_crush_work_j", "rate law's crush work", "rate work", "J", kinds=_MODEL),
+    _m("rate_work_share", "rate law's share of the crush work", "rate share", "-",
+       (0.0, 1.0), kinds=_MODEL),
+    _m("rate_factor_at_impact", "rate factor at the impact speed", "rate factor", "-",
+       (1.0, _INF), kinds=_MODEL),
     # of a dummy's torso against its vehicle
     _m("excursion_m", "excursion relative to the vehicle", "excursion", "m", kinds=_DUMMY_TORSO),
     _m("excursion_time_s", "time of the excursion", "t of excursion", "s", kinds=_DUMMY_TORSO),
@@ -141,6 +149,10 @@ _DECLARED = (
 
 #: every declared metric, by key, in declaration order
 METRICS: dict[str, MetricSpec] = {m.key: m for m in _DECLARED}
+
+#: every declared key as an attribute, ``MK.max_crush_m == "max_crush_m"``: code names a
+#: metric through it, so a misspelt key fails where it is written instead of reading None
+MK = make_dataclass("MetricKeys", [(k, str) for k in METRICS], frozen=True)(*METRICS)
 
 #: the spec's pulse metric keys of every prediction row, in the spec's order
 METRIC_KEYS: tuple[str, ...] = (
