@@ -21,7 +21,7 @@ import argparse
 import time
 from pathlib import Path
 
-from ..metricspec import SWEEP_KEYS
+from ..metricspec import METRICS, SWEEP_KEYS
 from .help_text import ExamplesFormatter, examples
 
 DEMO_SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
@@ -44,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis import analyze_channel
     from ..calibrate import session
     from ..calibrate.defaults import DEFAULT_MODEL
+    from ..calibrate.result import calibration_tests, calibration_text
     from ..errors import InputError
     from ..io import DEMO_PATH, open_test, write_json_atomic, write_text_atomic
     from ..io.embedded import DEMO64_PATH, demo_truth
@@ -90,14 +91,14 @@ def run(args: argparse.Namespace) -> int:
     print(test.title)
     print(f"fit: {fit.model} ({_options_text(fit.model_options)}), {fit.optimizer}, "
           f"cost {fit.cost:.4g}, {fit.nfev} evaluations in {fit.elapsed_s:.2f} s")
-    print(f"     two tests: {fit2.model} ({_options_text(fit2.model_options)}), "
-          f"cost {fit2.cost:.4g}")
+    print(f"     two tests, calibrated at {calibration_text(calibration_tests(fit2.data))}: "
+          f"{fit2.model} ({_options_text(fit2.model_options)}), cost {fit2.cost:.4g}")
     print(f"     Cm test {mt['max_crush_m']:.4f} m, model {mm.get('max_crush_m', float('nan')):.4f} m; "
           f"rebound test {mt['rebound_velocity_mps']:.2f} m/s, model "
           f"{mm.get('rebound_velocity_mps', float('nan')):.2f} m/s")
     keys = list(SWEEP_KEYS)
     rows = [[r["speed_kmh"]] + [r.get(k) for k in keys] for r in pred.to_dict()["rows"]]
-    print(format_table(["speed_kmh"] + keys, rows))
+    print(format_table(["speed (km/h)"] + [METRICS[k].heading for k in keys], rows))
     for w in pred.to_dict().get("warnings", []):
         print(f"warning: {w}")
     print()
@@ -108,8 +109,8 @@ def run(args: argparse.Namespace) -> int:
     for r1, r2 in zip(pred.rows, pred2.rows):
         t = truth.get(r1.speed_kmh, {}).get("max_crush_m")
         rows.append([r1.speed_kmh, _with_band(r1), _with_band(r2), t])
-    print(format_table(["speed_kmh", "one test (56)", "two tests (56, 64)", "truth"], rows,
-                       align="rrrr"))
+    print(format_table(["speed (km/h)", "one test (56 km/h)", "two tests (56, 64 km/h)",
+                        "truth"], rows, align="rrrr"))
     for w in pred2.warnings:
         if "band of Cm" in w:
             print(f"two tests, warning: {w}")
