@@ -181,20 +181,3 @@ def test_bad_fit_files_exit_2_naming_the_file(tmp_path, capsys, content, what):
     assert len(line.splitlines()) == 1 and "fit.json" in line and what in line
     assert out == "" and not out_csv.exists()
 
-
-def test_a_row_beyond_the_tested_crush_is_marked_and_explained():
-    """``envelope`` "outside" (the band's): the table's ext:crush mark and its legend."""
-    import dataclasses
-    import types
-
-    import crashlpm
-    from crashlpm.predict.table import row_marks, table_legend
-
-    pred = crashlpm.predict(LINEAR, speeds_kmh=[56, 72])
-    rows = tuple(types.SimpleNamespace(**{f.name: getattr(r, f.name)
-                                          for f in dataclasses.fields(r)}, envelope=env)
-                 for r, env in zip(pred.rows, ("inside", "outside")))
-    assert [row_marks(r) for r in rows] == ["cal", "out ext:crush"]
-    legend = table_legend(dataclasses.replace(pred, rows=rows))
-    assert any(line.strip().startswith("ext:crush crush beyond the largest any calibration "
-                                       "test reached") for line in legend)

@@ -67,8 +67,7 @@ def parse_list(text: str, *, name: str) -> list[float]:
 
 
 def row_marks(row) -> str:
-    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end
-    (``ext:crush``: beyond the largest crush of the calibration tests),
+    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end,
     ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
     ``NaN``."""
     f = row.flags
@@ -77,11 +76,8 @@ def row_marks(row) -> str:
         marks.append("cal")
     if f.get("outside_range") and not row.calibration_point:
         marks.append("out")
-    ext = list(row.extrapolated) if f.get("extrapolated") else []
-    if getattr(row, "envelope", None) == "outside" and "crush" not in ext:
-        ext.append("crush")   # beyond the largest crush of the calibration tests
-    if ext:
-        marks.append("ext:" + "+".join(ext))
+    if f.get("extrapolated"):
+        marks.append("ext:" + "+".join(row.extrapolated))
     if f.get("unphysical"):
         marks.append("clamp")
     if f.get("implausible"):
@@ -130,9 +126,6 @@ def _ext_meaning(prediction, name: str) -> str:
                 cal = " (the calibrated Cm)" if e.line == "stiffness" else " (the calibrated v0)"
             return (f"{qty} beyond {name} = {e.end:.4g} {e.unit}{cal}: the {e.label()} is "
                     f"extrapolated ({prediction.extrapolation})")
-    if name == "crush":  # the envelope of the tests, not a line's end
-        return ("crush beyond the largest any calibration test reached: the force-crush "
-                "curve is extrapolated")
     return f"beyond the line end {name}: the line is extrapolated ({prediction.extrapolation})"
 
 
