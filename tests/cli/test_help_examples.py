@@ -36,11 +36,15 @@ def test_help_ends_with_examples_the_parser_accepts(name):
 def test_simulate_lists_every_model_and_modal_says_it_is_double_smd_only():
     from crashlpm.models import MODELS
 
+    import re
+
+    def named(help_text):
+        return {m for m in MODELS if re.search(rf"(?<![\w-]){re.escape(m)}(?![\w-])", help_text)}
+
     _, sim = _sub("simulate")
     model = next(a for a in sim._actions if a.dest == "model")
-    named = [n.strip() for n in model.help.split(" (")[0].split(",")]
-    assert sorted(named) == sorted(MODELS)
+    assert named(model.help) == set(MODELS)
     _, modal = _sub("modal")
     model = next(a for a in modal._actions if a.dest == "model")
-    assert model.help.startswith("double-smd, the one model")
+    assert named(model.help) == {"double-smd"}
     assert "Only double-smd is linear" in " ".join(modal.format_help().split())

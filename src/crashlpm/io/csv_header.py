@@ -8,7 +8,7 @@ import math
 import re
 
 from ..errors import FormatError, InputError
-from ..units import known_unit, si_unit
+from ..units import si_unit
 
 __all__ = ["SUFFIX_UNITS", "HEADER_KEYS", "column_unit", "header_line", "header_values",
            "column_units", "closing"]
@@ -26,12 +26,20 @@ def column_unit(name: str) -> str | None:
     """The unit a column's header names, or None: a bracketed unit (``accel [g]``,
     ``a (m/s2)``) or a key-style suffix (``a_mps2``, ``vehicle_x_g``, ``force_n``)."""
     m = _BRACKET_UNIT.search(name)
-    if m and known_unit(m.group(1)) and m.group(1).strip():
+    if m and m.group(1).strip() and _known(m.group(1)):
         return m.group(1).strip()
     stem, sep, suffix = name.strip().rpartition("_")
     if sep and stem and suffix.lower() in SUFFIX_UNITS:
         return SUFFIX_UNITS[suffix.lower()]
     return None
+
+
+def _known(unit: str) -> bool:
+    try:
+        si_unit(unit)
+    except KeyError:
+        return False
+    return True
 
 
 def header_line(**values: float | str | None) -> str:
