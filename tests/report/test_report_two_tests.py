@@ -109,3 +109,19 @@ def test_the_comparison_draws_and_tabulates_each_test_of_each_fit(two_test_fit, 
            if ln.get_gid() == "calibration-line"}
     assert cal == {"calibration two: test 1 (56 km/h)", "calibration two: test 2 (64 km/h)",
                    "fit: calibration speed 56 km/h"}
+
+
+def test_the_calibration_band_runs_the_members_as_one_batch_with_the_single_runs_numbers(
+        two_test_fit):
+    from crashlpm.report.bands import _calibration_band
+
+    fit = crashlpm.load_fit(two_test_fit)
+    run = fit.simulate(duration_s=0.15)
+    t, (a_lo, a_hi), (v_lo, v_hi), (x_lo, x_hi) = _calibration_band(fit, "linear-floor", run)
+    runs = [run] + [m.simulate(extrapolation="linear-floor", time=t) for m in fit.members()]
+    assert len(runs) == 3
+    X = np.vstack([r.bodies[0].x for r in runs])
+    A = np.vstack([r.bodies[0].a for r in runs])
+    np.testing.assert_allclose(x_lo, X.min(axis=0), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(a_hi, A.max(axis=0), rtol=1e-12, atol=1e-9)
+    assert np.max(x_hi - x_lo) > 0.01            # the members do differ

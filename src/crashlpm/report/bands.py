@@ -37,12 +37,30 @@ def _predicted_pulses(pred):
 
 
 def _calibration_band(fit, rule, run):
-    """Envelope of the ensemble members' runs at the calibration test (first body)."""
+    """Envelope of the ensemble members' runs at the calibration test (first body).
+
+    The members (:meth:`crashlpm.calibrate.Fit.members`) of one engine form (the
+    same model and options under the rule) run as one batch; a member that
+    diverged or went non-finite is left out.
+    """
+    from ..calibrate.rules import engine_setup
+    from ..models import DEFAULT_CRUSH_LIMIT
+
     t = np.asarray(run.t, float)
     series = [(run.bodies[0].a, run.bodies[0].v, run.bodies[0].x)]
+    groups: dict[str, tuple] = {}
     for member in fit.members():
-        r = member.simulate(extrapolation=rule, time=t)
-        if not (r.diverged or r.nonfinite):
-            series.append((r.bodies[0].a, r.bodies[0].v, r.bodies[0].x))
+        engine, ep, erule = engine_setup(member.get_model(), member.parameters, rule)
+        key = repr((engine.name, engine.options(), erule))
+        groups.setdefault(key, (engine, erule, []))[2].append(engine.vector(ep))
+    settings = fit.simulation_settings()
+    for engine, erule, rows in groups.values():
+        batch = engine.simulate_batch(np.vstack(rows), time=t, extrapolation=erule,
+                                      scheme=fit.scheme, crush_limit_m=DEFAULT_CRUSH_LIMIT,
+                                      **settings)
+        for j in range(len(rows)):
+            r = batch.result(j)
+            if not (r.diverged or r.nonfinite):
+                series.append((r.bodies[0].a, r.bodies[0].v, r.bodies[0].x))
     arr = [np.vstack([np.asarray(s[q], float) for s in series]) for q in range(3)]
     return (t, *[(a.min(axis=0), a.max(axis=0)) for a in arr])
