@@ -34,9 +34,9 @@ def test_help_ends_with_examples_the_parser_accepts(name):
 
 
 def test_simulate_lists_every_model_and_modal_says_it_is_double_smd_only():
-    from crashlpm.models import MODELS
-
     import re
+
+    from crashlpm.models import MODELS
 
     def named(help_text):
         return {m for m in MODELS if re.search(rf"(?<![\w-]){re.escape(m)}(?![\w-])", help_text)}

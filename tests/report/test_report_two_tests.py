@@ -117,7 +117,7 @@ def test_the_calibration_band_runs_the_members_as_one_batch_with_the_single_runs
 
     fit = crashlpm.load_fit(two_test_fit)
     run = fit.simulate(duration_s=0.15)
-    t, (a_lo, a_hi), (v_lo, v_hi), (x_lo, x_hi) = _calibration_band(fit, "linear-floor", run)
+    t, (_a_lo, a_hi), _v, (x_lo, x_hi) = _calibration_band(fit, "linear-floor", run)
     runs = [run] + [m.simulate(extrapolation="linear-floor", time=t) for m in fit.members()]
     assert len(runs) == 3
     X = np.vstack([r.bodies[0].x for r in runs])

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..calibrate.result import calibration_tests
 from ..errors import FormatError, InputError
+from .envelope import envelope_findings, envelope_term, tested_crush
 from .fitfile import load_fit
 from .guards import (
     Finding,
@@ -144,7 +145,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             mass2_kg: float | None = None,
             duration_s: float | None = None, scheme: str | None = None,
             dt_s: float | None = None, crush_limit_m: float | None = None,
-            band: bool = True) -> Prediction:
+            band: bool = True, tested_crush_m=None) -> Prediction:
     """Run a calibrated model at other speeds and masses.
 
     Parameters
@@ -180,6 +181,10 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         Run the fit's ensemble too (when it has one) and give every row a
         ``band``, ``{metric key: (low, high)}`` over the ensemble (see
         :mod:`crashlpm.predict.band`).
+    tested_crush_m : mapping, optional
+        ``{front: m}``, the largest crush of the calibration tests that the
+        rows' ``envelope`` compares with (default: the fit's own,
+        :func:`crashlpm.predict.envelope.tested_crush`).
 
     Returns
     -------
@@ -233,6 +238,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
                               f"{fi.metrics_model.get('time_of_max_crush_s')!r} s sets the run "
                               f"length: {exc}", path=fi.source) from None
     limit = DEFAULT_CRUSH_LIMIT if crush_limit_m is None else crush_limit_m
+    tested = dict(tested_crush(fi) if tested_crush_m is None else tested_crush_m)
 
     ends = line_ends(model, fi.parameters)
     engine, ep, erule = engine_setup(model, fi.parameters, rule)
@@ -260,6 +266,17 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         v_other = (v2 or 0.0) if getattr(model, "second_speed", False) else 0.0
         closing = (v + v_other) / 3.6
         metrics, metrics2, more, extrap, t_max = _run_checks(run, res, closing)
+        terms = {} if (res.diverged or res.nonfinite) else envelope_term(
+            model, res, tested, params=fi.parameters)
+        beyond = envelope_findings(terms)
+        more = more + [Finding(f"envelope:{front}", text,
+                               ("crush" if front == "front" else f"{front} crush")
+                               + " up to {top} cm beyond the largest crush of the calibration "
+                               "tests: outside the tested envelope, the structure there is "
+                               "unknown", 100 * d) for front, text, d in beyond]
+        outside_env = bool(beyond) or bool(res.diverged or res.nonfinite)
+        if beyond:
+            extrap = [*extrap, "crush"]
         warn = warn + more
         flags = {"diverged": bool(res.diverged), "nonfinite": bool(res.nonfinite),
                  "unphysical": bool(res.unphysical), "outside_range": outside,
@@ -272,6 +289,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             asi_class=metrics.get("asi_class"), model_crush_m=float(batch.max_crush_m[j]),
             model_crush_time_s=t_max, flags=flags, extrapolated=tuple(extrap),
             warnings=tuple(f.text for f in warn), metrics2=metrics2,
+            envelope="outside" if outside_env else "inside", envelope_terms=terms or None,
             calibration_point=any(abs(v - cv) <= 1e-3 * cv and abs(m - cm) <= 1e-3 * cm
                                   for cv, cm in cal))
         rows.append(row)
@@ -292,12 +310,13 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         calibrated_range=dict(fi.calibrated_range), extrapolation=rule,
         calibration_extrapolation=fi.extrapolation, scheme=scheme, dt_s=float(dt),
         duration_s=float(duration), rows=tuple(rows), warnings=tuple(warnings),
-        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch)
+        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch,
+        tested_crush_m=tested)
     if band and fi.ensemble:
         from .band import with_band
 
         out = with_band(out, fi, grid, dict(
             extrapolation=rule, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
             mass2_kg=mass2_kg, duration_s=duration, scheme=scheme, dt_s=dt,
-            crush_limit_m=crush_limit_m))
+            crush_limit_m=crush_limit_m, tested_crush_m=tested))
     return out
