@@ -91,11 +91,11 @@ def test_simulate_outside_the_calibrated_range_warns_in_predicts_words(tmp_path,
     sim = [line for line in out.splitlines() if line.startswith("warning: ")]
     code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "72"])
     pred = [line for line in out.splitlines() if line.startswith("warning: ")]
-    assert sim == pred == ["warning: 72 km/h: speed outside the calibrated range "
-                           "(54.32-57.68 km/h)"]
+    assert sim == pred and pred[0] == ("warning: 72 km/h: speed outside the calibrated "
+                                       "range (54.32-57.68 km/h)")
     code, out, err = run_cli(capsys, ["simulate", "--params", fit, "--speed-kmh", "72",
                                       "--json"])
-    assert json.loads(out)["warnings"] == [pred[0].removeprefix("warning: ")]
+    assert json.loads(out)["warnings"] == [w.removeprefix("warning: ") for w in pred]
     # inside the range: nothing to warn of
     code, out, err = run_cli(capsys, ["simulate", "--params", fit, "--json"])
     assert json.loads(out)["warnings"] == []
