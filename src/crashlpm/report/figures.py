@@ -267,7 +267,10 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     """
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8))
-    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]) if curves else []
+    # the axis holds every value and its band's top
+    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]
+                             + [np.asarray(c["asi_band"][1], float) for c in curves
+                                if c.get("asi_band") is not None]) if curves else []
     fin = np.isfinite(asi_all)
     top = max(2.0, float(np.nanmax(asi_all[fin])) * 1.15) if np.any(fin) else 2.0
     from matplotlib.transforms import blended_transform_factory
