@@ -19,16 +19,18 @@ __all__ = [
 
 #: standard gravity, m/s^2 (ISO 80000-3; SAE J211 and ISO 6487 use it)
 G = 9.80665
+#: km/h in one m/s: the one factor between what a person types or reads and SI
+KMH_PER_MPS = 3.6
 
 
 def kmh_to_mps(v):
     """Speed in km/h to m/s."""
-    return np.asarray(v, dtype=float) / 3.6 if np.ndim(v) else float(v) / 3.6
+    return np.asarray(v, dtype=float) / KMH_PER_MPS if np.ndim(v) else float(v) / KMH_PER_MPS
 
 
 def mps_to_kmh(v):
     """Speed in m/s to km/h."""
-    return np.asarray(v, dtype=float) * 3.6 if np.ndim(v) else float(v) * 3.6
+    return np.asarray(v, dtype=float) * KMH_PER_MPS if np.ndim(v) else float(v) * KMH_PER_MPS
 
 
 def g_to_mps2(a):
@@ -69,7 +71,7 @@ _UNITS: dict[str, tuple[str, float, str]] = {
     "VOL": ("V", 1.0, "voltage"),
     "V": ("V", 1.0, "voltage"),
     "M/S": ("m/s", 1.0, "velocity"),
-    "KM/H": ("m/s", 1.0 / 3.6, "velocity"),
+    "KM/H": ("m/s", 1.0 / KMH_PER_MPS, "velocity"),
     "S": ("s", 1.0, "time"),
     "MS": ("s", 1.0e-3, "time"),
     "NONE": ("1", 1.0, "unknown"),

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.test import ChannelInfo, CrashTest
+from ..units import kmh_to_mps
 
 __all__ = ["own_speed", "PairMetrics", "pair_metrics", "run_metrics", "barrier_force",
            "barrier_metrics"]
@@ -40,7 +41,7 @@ def own_speed(test: CrashTest, info: ChannelInfo, speed_kmh: float | None = None
     if speed_kmh is not None:
         if not (math.isfinite(speed_kmh) and speed_kmh >= 0):
             raise InputError(f"--speed2-kmh must be a speed >= 0 km/h, got {speed_kmh!r}")
-        return float(speed_kmh) / 3.6
+        return kmh_to_mps(speed_kmh)
     veh = test.vehicle_of(info)
     if veh is not None and veh.speed_mps is not None and veh.speed_mps >= 0:
         return float(veh.speed_mps)

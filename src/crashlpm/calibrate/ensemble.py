@@ -75,6 +75,7 @@ from typing import Any
 
 import numpy as np
 
+from ..units import kmh_to_mps, mps_to_kmh
 from .forms import (
     _DEFAULT_OF,
     FORM_ALTERNATIVES,
@@ -248,7 +249,7 @@ def _cm_at(model, params_list, speeds_kmh, run) -> np.ndarray:
         for j, v in enumerate(speeds_kmh):
             try:
                 r = simulate_with_rule(model, p, extrapolation=DEFAULT_EXTRAPOLATION,
-                                       **dict(run, speed_mps=v / 3.6))
+                                       **dict(run, speed_mps=kmh_to_mps(v)))
             except Exception:  # a member that cannot run has no Cm
                 continue
             if not (r.diverged or r.nonfinite):
@@ -372,7 +373,7 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
 
 def _summary(model, space, case, best_cost, z_best, seed_points, seed) -> dict[str, Any]:
     """Cm of the best set and of each seed's best at the calibration speed +-15 km/h."""
-    v = case.test.speed_mps * 3.6
+    v = mps_to_kmh(case.test.speed_mps)
     speeds = [max(5.0, v - 15.0), v, v + 15.0]
     t = case.ks[0].t
     run = dict(mass_kg=case.test.mass_kg, dt=float(t[1] - t[0]), duration=max(0.2, 3 * float(

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FormatError
-from ..units import si_unit
+from ..units import kmh_to_mps, si_unit
 from .atd import dummy_mass
 from .test import ChannelInfo, Vehicle
 
@@ -163,7 +163,7 @@ def _vehicle(number_line: int, f: list[str], path) -> Vehicle:
     return Vehicle(
         number=number,
         mass_kg=mass,
-        speed_mps=None if speed is None else speed / 3.6,
+        speed_mps=None if speed is None else kmh_to_mps(speed),
         description=", ".join(parts),
         static_crush_m=crush,
     )
@@ -337,7 +337,7 @@ def parse_ev5(text: str, *, path: str | os.PathLike[str] | None = None) -> Ev5He
         test_id=test_id,
         title=_get(tf, 2),
         test_type=_get(tf, 9).upper(),
-        closing_speed_mps=None if closing is None else closing / 3.6,
+        closing_speed_mps=None if closing is None else kmh_to_mps(closing),
         vehicles=tuple(vehicles),
         channels=tuple(channels),
         channel_lines=lines,

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import FormatError
+from ..units import KMH_PER_MPS
 from .test import Vehicle
 
 __all__ = ["ChannelCode", "MmeHeader", "ChnTable", "decode_channel_code", "parse_mme",
@@ -23,7 +24,7 @@ _QUANTITY = {
     "AN": ("angle", "rad"), "AA": ("angular_acceleration", "rad/s2"), "VO": ("voltage", "V"),
 }
 _NUMBER_UNIT = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*([A-Za-z/]*)\Z")
-_SPEED = {"km/h": 1 / 3.6, "kmh": 1 / 3.6, "kph": 1 / 3.6, "m/s": 1.0, "mps": 1.0, "mph": 0.44704}
+_SPEED = {"km/h": 1 / KMH_PER_MPS, "kmh": 1 / KMH_PER_MPS, "kph": 1 / KMH_PER_MPS, "m/s": 1.0, "mps": 1.0, "mph": 0.44704}
 _MASS = {"kg": 1.0, "t": 1000.0, "g": 1e-3}
 _OBJ = r"(?:of\s+)?(?:the\s+)?(?:test\s*object|tob|object)\s*(\d{1,9})"
 #: test objects a .mme may declare (the channel code has one character for it)

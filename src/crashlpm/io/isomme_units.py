@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..units import si_unit
+from ..units import KMH_PER_MPS, si_unit
 
 __all__ = ["iso_unit"]
 
@@ -14,8 +14,8 @@ _ISO_UNITS: dict[str, tuple[str, float, str]] = {
     "UM": ("m", 1e-6, "displacement"), "MICROM": ("m", 1e-6, "displacement"),
     "\u039cM": ("m", 1e-6, "displacement"),  # µm and μm, upper-cased
     "KM": ("m", 1e3, "displacement"),
-    "MM/S": ("m/s", 1e-3, "velocity"), "KMH": ("m/s", 1 / 3.6, "velocity"),
-    "KPH": ("m/s", 1 / 3.6, "velocity"), "MPH": ("m/s", 0.44704, "velocity"),
+    "MM/S": ("m/s", 1e-3, "velocity"), "KMH": ("m/s", 1 / KMH_PER_MPS, "velocity"),
+    "KPH": ("m/s", 1 / KMH_PER_MPS, "velocity"), "MPH": ("m/s", 0.44704, "velocity"),
     "G'S": ("m/s2", 9.80665, "acceleration"), "M/S/S": ("m/s2", 1.0, "acceleration"),
     "MM/S**2": ("m/s2", 1e-3, "acceleration"), "MM/S2": ("m/s2", 1e-3, "acceleration"),
     "KN*M": ("N*m", 1e3, "moment"), "KNM": ("N*m", 1e3, "moment"),

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ChannelError, FormatError
-from ..units import G
+from ..units import G, kmh_to_mps, mps_to_kmh
 
 __all__ = ["Vehicle", "ChannelInfo", "Channel", "CrashTest", "PLAUSIBLE_LIMITS",
            "check_plausible"]
@@ -77,7 +77,7 @@ class Vehicle:
             "number": self.number,
             "mass_kg": self.mass_kg,
             "speed_mps": self.speed_mps,
-            "speed_kmh": None if self.speed_mps is None else self.speed_mps * 3.6,
+            "speed_kmh": None if self.speed_mps is None else mps_to_kmh(self.speed_mps),
             "description": self.description,
             "static_crush_m": list(self.static_crush_m),
             "max_static_crush_m": self.max_static_crush_m,
@@ -433,7 +433,7 @@ class CrashTest:
         new = dataclasses.replace(
             old,
             mass_kg=old.mass_kg if mass_kg is None else float(mass_kg),
-            speed_mps=old.speed_mps if speed_kmh is None else float(speed_kmh) / 3.6,
+            speed_mps=old.speed_mps if speed_kmh is None else kmh_to_mps(speed_kmh),
             static_crush_m=(old.static_crush_m if static_crush_m is None
                             else (float(static_crush_m),)),
         )
@@ -462,7 +462,7 @@ class CrashTest:
             "closing_speed_mps": self.closing_speed_mps,
             "closing_speed_kmh": None
             if self.closing_speed_mps is None
-            else self.closing_speed_mps * 3.6,
+            else mps_to_kmh(self.closing_speed_mps),
             "vehicles": [v.to_dict() for v in self.vehicles],
             "channels": [c.to_dict() for c in self.channels],
             "missing_channels": [c.number for c in self.missing_channels],

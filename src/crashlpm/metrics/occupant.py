@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..units import G
+from ..units import G, mps_to_kmh
 from ._common import (
     Piecewise,
     check_gravity,
@@ -304,7 +304,7 @@ def thiv(
     w = float(psi.rate(T))
     vx = float(relx.rate(T)) + w * Y  # U - omega x r, ground frame
     vy = float(rely.rate(T)) - w * X
-    thiv_kmh = float(np.hypot(vx, vy)) * 3.6
+    thiv_kmh = mps_to_kmh(float(np.hypot(vx, vy)))
 
     starts = window_starts(t, wn, after=T)
     if starts.size == 0:

@@ -28,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..units import mps_to_kmh
 from .rules import LineEnd, piecewise_elements
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
@@ -207,7 +208,7 @@ def clamp_warnings(engine, engine_params, engine_rule: str, motion, ends,
                 if e is not None and math.isfinite(e.zero_at) and float(arr[i]) > e.end:
                     where = f"; it reaches zero at {_fmt(e.zero_at)} {unit}"
                     if line == "damping" and prefix == "":
-                        where += f" ({_fmt(e.zero_at * 3.6)} km/h)"
+                        where += f" ({_fmt(mps_to_kmh(e.zero_at))} km/h)"
                 out.append(Finding(
                     f"clamp:{prefix}{line}",
                     f"guard: the {label} would be {_fmt(float(vals[i]))} {vunit} at "

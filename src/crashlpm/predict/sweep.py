@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError, InputError
+from ..units import kmh_to_mps, mps_to_kmh
 from .envelope import envelope_findings, envelope_term, tested_crush
 from .fitfile import load_fit
 from .guards import (
@@ -204,7 +205,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
     if speeds_mps is not None:
         if speeds_kmh is not None:
             raise InputError("give speeds_kmh or speeds_mps, not both")
-        speeds_kmh = [v * 3.6 for v in _values(speeds_mps, "speeds_mps")]
+        speeds_kmh = [mps_to_kmh(v) for v in _values(speeds_mps, "speeds_mps")]
     if points is not None:
         if speeds_kmh is not None or masses_kg is not None:
             raise InputError("give either points or speeds_kmh/masses_kg, not both")
@@ -222,7 +223,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         speed2_kmh=_scalar(speed2_kmh, "speed2_kmh", positive=False),
         speed2_mps=_scalar(speed2_mps, "speed2_mps", positive=False))
     m2 = second.get("mass2_kg")
-    v2 = None if "speed2_mps" not in second else second["speed2_mps"] * 3.6
+    v2 = None if "speed2_mps" not in second else mps_to_kmh(second["speed2_mps"])
     scheme = fi.scheme if scheme is None else scheme
     if scheme not in SCHEMES:
         raise InputError(f"unknown scheme {scheme!r} (expected {', '.join(SCHEMES)})")
@@ -246,7 +247,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
     kw: dict[str, Any] = {k: second[k] for k in ("mass2_kg", "speed2_mps") if k in second}
     batch = engine.simulate_batch(
         P, mass_kg=np.array([g[0] for g in grid]),
-        speed_mps=np.array([g[1] for g in grid]) / 3.6, dt=dt, duration=duration,
+        speed_mps=kmh_to_mps(np.array([g[1] for g in grid])), dt=dt, duration=duration,
         scheme=scheme, extrapolation=erule, crush_limit_m=limit, **kw)
 
     run = _Run(model=model, engine=engine, engine_params=ep, engine_rule=erule, ends=ends,
@@ -261,7 +262,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         outside = bool(warn)
         # the speed at which the bodies meet: a target's own speed adds to the bullet's
         v_other = (v2 or 0.0) if getattr(model, "second_speed", False) else 0.0
-        closing = (v + v_other) / 3.6
+        closing = kmh_to_mps(v + v_other)
         metrics, metrics2, more, extrap, t_max = _run_checks(run, res, closing)
         terms = {} if (res.diverged or res.nonfinite) else envelope_term(
             model, res, tested, params=fi.parameters)
@@ -297,7 +298,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         if e.falling:
             unit = e.unit
             z = e.zero_at
-            extra = f" ({z * 3.6:.4g} km/h)" if e.line == "damping" and e.prefix == "" else ""
+            extra = f" ({mps_to_kmh(z):.4g} km/h)" if e.line == "damping" and e.prefix == "" else ""
             notes.append(f"the {e.label()} falls beyond {e.end_name} = {e.end:.4g} {unit}; "
                          f"continued linearly it reaches zero at {z:.4g} {unit}{extra}")
     out = Prediction(
