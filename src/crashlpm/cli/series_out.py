@@ -14,6 +14,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..units import mps_to_kmh
+
 __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_options",
            "check_series_options", "simulation_columns", "simulation_channels",
            "write_simulation", "write_prediction_pulses", "simulation_header"]
@@ -45,7 +47,7 @@ def pulse_csv_text(pulse, *, mass_kg: float | None = None) -> str:
 
     k = pulse.kinematics
     head = header_line(mass_kg=None if mass_kg is None else float(mass_kg),
-                       speed_kmh=float(pulse.speed_mps) * 3.6)
+                       speed_kmh=mps_to_kmh(pulse.speed_mps))
     return columns_csv_text({"t_s": k.t, "a_mps2": k.a, "v_mps": k.v, "x_m": k.x},
                             header=head)
 
@@ -66,9 +68,9 @@ def simulation_header(res) -> str:
     b = res.bodies
     two = len(b) > 1 and b[1].name == "target"
     return header_line(model=res.model, mass_kg=float(b[0].mass_kg),
-                       speed_kmh=float(b[0].speed_mps) * 3.6,
+                       speed_kmh=mps_to_kmh(b[0].speed_mps),
                        mass2_kg=float(b[1].mass_kg) if len(b) > 1 else None,
-                       speed2_kmh=float(b[1].speed_mps) * 3.6 if two else None)
+                       speed2_kmh=mps_to_kmh(b[1].speed_mps) if two else None)
 
 
 # -- simulations ---------------------------------------------------------------

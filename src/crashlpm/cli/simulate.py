@@ -21,6 +21,7 @@ from ..errors import FormatError, InputError
 from ..metricspec import METRIC_KEYS, METRICS
 from ..predict.fitfile import load_parameters
 from ..predict.fitfile import positive_number as _number
+from ..units import mps_to_kmh
 from .common import (
     add_model_flags,
     finite_float,
@@ -182,9 +183,9 @@ def _prediction_warnings(fit, masses, args) -> tuple[list[str], list[str]]:
     from ..predict import predict
 
     v2 = masses.get("speed2_mps")
-    pred = predict(fit, points=[(masses["mass_kg"], masses["speed_mps"] * 3.6)],
+    pred = predict(fit, points=[(masses["mass_kg"], mps_to_kmh(masses["speed_mps"]))],
                    mass2_kg=masses.get("mass2_kg"),
-                   speed2_kmh=None if v2 is None else v2 * 3.6,
+                   speed2_kmh=None if v2 is None else mps_to_kmh(v2),
                    extrapolation=args.extrapolation, scheme=args.scheme, dt_s=args.dt,
                    duration_s=args.duration, band=False)
     return list(pred.warnings), list(pred.notes)
@@ -238,7 +239,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(payload)
         return 0
     opts = ", ".join(f"{k} {v}" for k, v in model.options().items())
-    print(f"{model.name} ({opts}) at {masses['speed_mps'] * 3.6:.4g} km/h, "
+    print(f"{model.name} ({opts}) at {mps_to_kmh(masses['speed_mps']):.4g} km/h, "
           f"{masses['mass_kg']:g} kg; scheme {res.scheme}, dt {res.dt_s:g} s, "
           f"{res.t.size} samples")
     rows = []

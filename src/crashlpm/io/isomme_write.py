@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..units import mps_to_kmh
 from .atomic import output_journal, write_text_atomic
 
 __all__ = ["IsoChannel", "channel_code", "write_isomme", "isomme_texts", "DIMENSIONS"]
@@ -146,7 +147,7 @@ def isomme_texts(test_number: str, channels: Sequence[IsoChannel], *,
     mme += [_line(k, v) for k, v in (fields or {}).items()]
     if impact_speed_mps is not None and np.isfinite(impact_speed_mps) and not any(
             k.lower() == "impact velocity" for k in (fields or {})):
-        mme.append(_line("Impact velocity", f"{float(impact_speed_mps) * 3.6:.9g} km/h"))
+        mme.append(_line("Impact velocity", f"{mps_to_kmh(impact_speed_mps):.9g} km/h"))
     if not any(k.lower() == "number of test objects" for k in (fields or {})):
         mme.append(_line("Number of test objects", len(objects) or 1))
     mme += [_line("Comments", c) for c in comments]

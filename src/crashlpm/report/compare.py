@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..units import kmh_to_mps
 from . import figures as F
 from .fit_report import FitReport, _svg, page, provenance, provenance_text, summary
 from .fitdata import FitData, prepare_fit_data
@@ -74,9 +75,9 @@ def build_compare_report(fits: Sequence[Any], *, speeds_kmh: Sequence[float] | N
     if len(speeds) == 1:
         cal = d0.checked.speed_mps
     elif shared:  # the tests the fits share, once each
-        cal = [(tr.speed_kmh / 3.6, tr.label, PALETTE["calibration"]) for tr in d0.tests]
+        cal = [(kmh_to_mps(tr.speed_kmh), tr.label, PALETTE["calibration"]) for tr in d0.tests]
     else:  # every fit's tests, in the fit's colour
-        cal = [(tr.speed_kmh / 3.6, lab if len(d.tests) == 1 else f"{lab}: {tr.label}", col)
+        cal = [(kmh_to_mps(tr.speed_kmh), lab if len(d.tests) == 1 else f"{lab}: {tr.label}", col)
                for d, lab, col in zip(data, labels, colours) for tr in d.tests]
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label=lab, colour=col, excluded_colour=col)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..units import G
+from ..units import G, mps_to_kmh
 from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
 __all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
@@ -286,7 +286,7 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     marked: list = []
     outside_labelled: list = []
     for c in curves:
-        sp = np.asarray(c["speed_mps"], float) * 3.6
+        sp = mps_to_kmh(np.asarray(c["speed_mps"], float))
         ex = np.asarray(c.get("excluded", np.zeros(sp.size, bool)), bool)
         out = np.asarray(c.get("outside", np.zeros(sp.size, bool)), bool) & ~ex
         for ax, key in ((a1, "cm"), (a2, "asi")):
@@ -311,15 +311,15 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
                 marked.append(ax)
     for ax in (a1, a2):
         if calibrated_range_mps is not None and calibrated_range_mps[1] > calibrated_range_mps[0]:
-            ax.axvspan(*(3.6 * np.asarray(calibrated_range_mps, float)), color=PALETTE["range"],
+            ax.axvspan(*mps_to_kmh(np.asarray(calibrated_range_mps, float)), color=PALETTE["range"],
                        alpha=0.15, lw=0, label="calibrated range", zorder=0)
         for v, lab, col in _calibration_lines(calibrated_mps):
-            ax.axvline(v * 3.6, color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
+            ax.axvline(mps_to_kmh(v), color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
         ax.set_xlabel("impact speed (km/h)")
         ax.grid(alpha=0.3)
     _legend(a1)
     _legend(a2, loc="upper left")
-    speeds = np.concatenate([np.asarray(c["speed_mps"], float) * 3.6 for c in curves]) \
+    speeds = np.concatenate([mps_to_kmh(np.asarray(c["speed_mps"], float)) for c in curves]) \
         if curves else np.zeros(1)
     lo, hi = float(speeds.min()), float(speeds.max())
     pad = 0.05 * (hi - lo) if hi > lo else 0.5

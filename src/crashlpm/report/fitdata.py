@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..units import kmh_to_mps
 from .style import excluded_reason
 
 __all__ = ["FitData", "CalibrationRun", "prepare_fit_data", "DEFAULT_SWEEP_KMH", "TEST_COLOURS"]
@@ -68,7 +69,7 @@ class FitData:
         colour)]`` (one marked line each, :func:`crashlpm.report.figures.sweep_figure`)."""
         if len(self.tests) < 2:
             return self.checked.speed_mps
-        return [(t.speed_kmh / 3.6, t.label, t.colour) for t in self.tests]
+        return [(kmh_to_mps(t.speed_kmh), t.label, t.colour) for t in self.tests]
 
     @property
     def calibrated_range_mps(self) -> tuple[float, float] | None:

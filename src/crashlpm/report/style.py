@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..units import G
+from ..units import G, mps_to_kmh
 
 __all__ = ["OKABE_ITO", "PALETTE", "FIT_COLOURS", "SPEED_COLOURS", "UNITS_LINE",
            "asi_class_label", "speed_text", "excluded_reason", "EXCLUDED_LABEL", "si_text"]
@@ -64,7 +64,7 @@ def asi_class_label(code: str | None) -> str:
 
 def speed_text(speed_mps: float) -> str:
     """``"56 km/h"``: an impact speed (given in m/s, SI inside) as a person reads it."""
-    return f"{speed_mps * 3.6:.4g} km/h"
+    return f"{mps_to_kmh(speed_mps):.4g} km/h"
 
 
 def excluded_reason(row: Mapping[str, Any]) -> str:
