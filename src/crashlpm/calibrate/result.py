@@ -177,11 +177,13 @@ class Fit:
         alternative: another rate law or unloading curve that fits the tests
         as well). Each member's fit has the member's ``parameters``, options
         and ``cost``, and no ensemble of its own; everything else (masses,
-        speeds, the calibration record) is the fit's. A member's ``weight``,
-        where the ensemble gives one, is kept under ``member_weight``.
+        speeds, the calibration record) is the fit's, but for what only the
+        fit itself shows (its test pulse, search history and stages). A
+        member's ``weight``, where the ensemble gives one, is kept under
+        ``member_weight``.
         """
         out = []
-        base = self.replace(ensemble=None)
+        base = self.replace(ensemble=None, test_pulse=None, history=None, stages=None)
         for m in self.ensemble or ():
             if not isinstance(m, Mapping) or "parameters" not in m or m.get("origin") == "best":
                 continue
