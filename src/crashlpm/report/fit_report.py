@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import __version__
 from . import figures as F
+from .characteristics import characteristics_figure, front_characteristics_figure
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
 from .style import PALETTE, UNITS_LINE, si_text
 from .tables import average_text, metrics_table, num, parameters_table, plain, sweep_table
@@ -128,10 +129,10 @@ def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,
     if barrier is not None:
         figs["barrier"] = F.barrier_figure(*barrier[:4], test=barrier[4])
     if isinstance(d.characteristics, dict):
-        figs["characteristics"] = F.front_characteristics_figure(d.characteristics)
+        figs["characteristics"] = front_characteristics_figure(d.characteristics)
     elif d.characteristics is not None:
-        figs["characteristics"] = F.characteristics_figure(*d.characteristics[0],
-                                                           **d.characteristics[1])
+        figs["characteristics"] = characteristics_figure(*d.characteristics[0],
+                                                         **d.characteristics[1])
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label="prediction", colour=PALETTE["prediction"])],
         calibrated_mps=d.calibration_speeds_mps, calibrated_range_mps=d.calibrated_range_mps)

@@ -258,7 +258,7 @@ RATE_FRACTIONS = (0.25, 0.5, 1.0)
 
 def front_characteristics(model, params, max_crush_m: float, v0_mps: float, rule: str, *,
                           static_crush_m: float | None = None) -> dict:
-    """What :func:`crashlpm.report.figures.front_characteristics_figure` draws of a
+    """What :func:`crashlpm.report.characteristics.front_characteristics_figure` draws of a
     front structure: its quasi-static crush force, the force at a few crush rates
     (the rate law: Cowper-Symonds factor and viscous term), the unloading curve from
     the calibration run's largest crush to its permanent set, and the rate factor
