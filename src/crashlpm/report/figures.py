@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..units import G
+from ..units import G, mps_to_kmh
 from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
 __all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
-           "characteristics_figure", "sweep_figure", "history_figure", "pulses_figure",
+           "sweep_figure", "history_figure", "pulses_figure",
            "pulses_compare_figure", "barrier_figure", "ASI_BANDS"]
 
 #: EN 1317-2 impact severity classes: (lower, upper, class code, colour)
@@ -58,10 +58,14 @@ def curves_figure(series, *, band=None):
                  else dict(lw=1.6, ls="--"))
         for ax, y in zip(axes, (np.asarray(a) / G, v, x)):
             ax.plot(t, y, color=colour, label=label, gid=f"{kind}-line", **style)
-    if band is not None:
+    if band is not None:  # shaded and edged, so that a narrow band still shows
+        from matplotlib.colors import to_rgba
+
         for ax, (lo, hi), scale in zip(axes, band[1:], (1 / G, 1.0, 1.0)):
-            ax.fill_between(band[0], lo * scale, hi * scale, color=PALETTE["model"],
-                            alpha=0.18, lw=0, label="model: ensemble band")
+            ax.fill_between(band[0], lo * scale, hi * scale,
+                            facecolor=to_rgba(PALETTE["model"], 0.35),
+                            edgecolor=to_rgba(PALETTE["model"], 0.9), lw=0.7,
+                            label="model: ensemble band", zorder=1, gid="ensemble-band")
     for ax, lab in zip(axes, ("acceleration (g)", "velocity (m/s)", "displacement (m)")):
         ax.set_xlabel("time from contact (s)")
         ax.set_ylabel(lab)
@@ -71,13 +75,25 @@ def curves_figure(series, *, band=None):
     return fig
 
 
-def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
+def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None, tests=None):
     """Acceleration, velocity and displacement of test and model against time.
 
     ``test``: list of (name, t, a, v, x) or None; ``bodies``: list of
     (name, t, a, v, x) of the model; ``band``: see :func:`curves_figure`.
     Test in :data:`PALETTE`'s test colours, model in its model colours.
+    ``tests``: several calibration tests instead, each ``(label, test, bodies,
+    test colour, model colour)``: each test drawn against the model's run at its
+    own speed and mass (the first body of each).
     """
+    if tests:
+        series = []
+        for label, tst, bod, tc, mc in tests:
+            if tst:
+                name, t, a, v, x = tst[0]
+                series.append((f"{label}: {name}", t, a, v, x, tc, "test"))
+            name, t, a, v, x = bod[0]
+            series.append((f"model at {label}", t, a, v, x, mc, "model"))
+        return curves_figure(series, band=band)
     tc, mc = (PALETTE["test"], PALETTE["test2"]), (PALETTE["model"], PALETTE["model2"])
     series = [(f"{labels[0]} {name}", t, a, v, x, tc[min(i, 1)], "test")
               for i, (name, t, a, v, x) in enumerate(test or [])]
@@ -86,14 +102,19 @@ def kinematics_figure(test, bodies, *, labels=("test", "model"), band=None):
     return curves_figure(series, band=band)
 
 
-def force_crush_figure(test_xf, model_xf, *, models=None):
+def force_crush_figure(test_xf, model_xf, *, models=None, tests=None):
     """Force (N) against crush (m): the test's ``-m a`` and the model's element force
-    (``models``: several, as ``(label, x, f, colour)``, instead of ``model_xf``)."""
+    (``models``: several, as ``(label, x, f, colour)``, instead of ``model_xf``;
+    ``tests``: several tests' ``-m a``, as ``(label, x, f, colour)``, instead of
+    ``test_xf``)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     if test_xf is not None:
         ax.plot(test_xf[0], test_xf[1], lw=1.1, alpha=0.8, color=PALETTE["test"],
                 label="test (-m a)", gid="test-line")
+    for label, x, f, colour in tests or []:
+        ax.plot(x, f, lw=1.1, alpha=0.8, color=colour, label=f"{label} (-m a)",
+                gid="test-line")
     for label, x, f, colour in models or [("model", model_xf[0], model_xf[1],
                                             PALETTE["model"])]:
         ax.plot(x, f, lw=1.6, ls="--", color=colour, label=label, gid="model-line")
@@ -138,31 +159,6 @@ def barrier_figure(t, force_n, parts, crush_m, *, test=None):
     return fig
 
 
-def characteristics_figure(x, k, v, c, *, x_end=None, v_end=None, rule=None):
-    """Stiffness k(x) (N/m) and damping c(v) (N*s/m) of the calibrated element, as
-    the model runs them (beyond the lines' ends: under ``rule``, named in the legend)."""
-    plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.4))
-    lab = "model" if rule is None else f"model, as run ({rule} beyond the end)"
-    a1.plot(x, k, lw=1.6, color=PALETTE["model"], label=lab)
-    a2.plot(v, c, lw=1.6, color=PALETTE["model"], label=lab)
-    if x_end is not None:
-        a1.axvline(x_end, color=PALETTE["line_end"], ls=":", lw=1.4,
-                   label=f"end of the calibrated line: {x_end:.4g} m", gid="line-end")
-    if v_end is not None:
-        a2.axvline(v_end, color=PALETTE["line_end"], ls=":", lw=1.4,
-                   label=f"end of the calibrated line: {v_end:.4g} m/s", gid="line-end")
-    a1.set_xlabel("crush x (m)")
-    a1.set_ylabel("stiffness k(x) (N/m)")
-    a2.set_xlabel("crush speed v (m/s)")
-    a2.set_ylabel("damping c(v) (N*s/m)")
-    for ax in (a1, a2):
-        ax.grid(alpha=0.3)
-        _legend(ax, loc="lower right")
-    fig.tight_layout()
-    return fig
-
-
 def _excluded_markers(ax, x, y, excluded, colour, labelled: bool) -> None:
     """Rows left out of the curve: a hollow crossed marker at their value, or at the
     top edge when they have none (a diverged run); one legend entry per axes."""
@@ -185,37 +181,54 @@ def _excluded_markers(ax, x, y, excluded, colour, labelled: bool) -> None:
 
 
 def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
-    """Maximum crush (m) and ASI against impact speed (m/s), with the ASI classes.
+    """Maximum crush (m) and ASI against impact speed (drawn in km/h), with the ASI
+    classes.
 
     ``curves``: list of dicts with ``label``, ``colour``, ``speed_mps``, ``cm``,
     ``asi``, ``excluded`` (bool per row: drawn as hollow crossed markers, left out
-    of the line, in ``excluded_colour``, default the palette's) and optional ``cm_band``/``asi_band`` (``(low, high)`` arrays over
-    the fit's ensemble, shaded). ``calibrated_mps``: the calibration speed
-    (a labelled dotted line), or several as ``(speed_mps, label, colour)``;
-    ``calibrated_range_mps``: ``(lo, hi)``, shaded when it is a range.
+    of the line, in ``excluded_colour``, default the palette's), optional
+    ``outside`` (bool per row: beyond the crush the calibration tests reached,
+    drawn as hollow circles on the line) and optional ``cm_band``/``asi_band``
+    (``(low, high)`` arrays over the fit's ensemble, shaded). ``calibrated_mps``:
+    the calibration speed (a labelled dotted line), or several as ``(speed_mps,
+    label, colour)``; ``calibrated_range_mps``: ``(lo, hi)``, shaded when it is a
+    range. Speeds are given in m/s (SI) and drawn in km/h, as typed.
     """
     plt = _plt()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8))
-    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]) if curves else []
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8))
+    # the axis holds every value and its band's top
+    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]
+                             + [np.asarray(c["asi_band"][1], float) for c in curves
+                                if c.get("asi_band") is not None]) if curves else []
     fin = np.isfinite(asi_all)
     top = max(2.0, float(np.nanmax(asi_all[fin])) * 1.15) if np.any(fin) else 2.0
     from matplotlib.transforms import blended_transform_factory
 
+    # the class names right of the axes, where no marker can cover them
     at_right = blended_transform_factory(a2.transAxes, a2.transData)
     for lo, hi, code, col in ASI_BANDS:
         if lo < top:
             a2.axhspan(lo, min(hi, top), color=col, zorder=0)
-            a2.text(0.99, (lo + min(hi, top)) / 2, f"ASI class {asi_class_label(code)}",
-                    transform=at_right, fontsize=7, va="center", ha="right", zorder=1)
+            a2.text(1.01, (lo + min(hi, top)) / 2, f"class {asi_class_label(code)}",
+                    transform=at_right, fontsize=7, va="center", ha="left", zorder=1,
+                    clip_on=False, gid="asi-class")
     marked: list = []
+    outside_labelled: list = []
     for c in curves:
-        sp = np.asarray(c["speed_mps"], float)
+        sp = mps_to_kmh(np.asarray(c["speed_mps"], float))
         ex = np.asarray(c.get("excluded", np.zeros(sp.size, bool)), bool)
+        out = np.asarray(c.get("outside", np.zeros(sp.size, bool)), bool) & ~ex
         for ax, key in ((a1, "cm"), (a2, "asi")):
             y = np.asarray(c[key], float)
             ok = ~ex
             ax.plot(sp[ok], y[ok], "o-", lw=1.5, color=c["colour"], label=c["label"],
                     zorder=3, gid="prediction-line")
+            if out.any():
+                lab = None if any(m is ax for m in outside_labelled) else \
+                    "beyond the tested crush"
+                ax.scatter(sp[out], y[out], s=70, facecolors="white", edgecolors=c["colour"],
+                           linewidths=1.6, zorder=4, label=lab, gid="outside-marker")
+                outside_labelled.append(ax)
             band = c.get(f"{key}_band")
             if band is not None:
                 ax.fill_between(sp[ok], np.asarray(band[0])[ok], np.asarray(band[1])[ok],
@@ -227,15 +240,16 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
                 marked.append(ax)
     for ax in (a1, a2):
         if calibrated_range_mps is not None and calibrated_range_mps[1] > calibrated_range_mps[0]:
-            ax.axvspan(*calibrated_range_mps, color=PALETTE["range"], alpha=0.15, lw=0,
-                       label="calibrated range", zorder=0)
+            ax.axvspan(*mps_to_kmh(np.asarray(calibrated_range_mps, float)), color=PALETTE["range"],
+                       alpha=0.15, lw=0, label="calibrated range", zorder=0)
         for v, lab, col in _calibration_lines(calibrated_mps):
-            ax.axvline(v, color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
-        ax.set_xlabel("impact speed (m/s)")
+            ax.axvline(mps_to_kmh(v), color=col, ls=":", lw=1.6, label=lab, gid="calibration-line")
+        ax.set_xlabel("impact speed (km/h)")
         ax.grid(alpha=0.3)
-        _legend(ax)
-    speeds = np.concatenate([np.asarray(c["speed_mps"], float) for c in curves]) if curves \
-        else np.zeros(1)
+    _legend(a1)
+    _legend(a2, loc="upper left")
+    speeds = np.concatenate([mps_to_kmh(np.asarray(c["speed_mps"], float)) for c in curves]) \
+        if curves else np.zeros(1)
     lo, hi = float(speeds.min()), float(speeds.max())
     pad = 0.05 * (hi - lo) if hi > lo else 0.5
     for ax in (a1, a2):  # every row on the axis, a diverged one (no value) too
@@ -254,7 +268,8 @@ def _calibration_lines(calibrated):
     if isinstance(calibrated, (int, float, np.floating)):
         v = float(calibrated)
         return [(v, f"calibration speed {speed_text(v)}", PALETTE["calibration"])]
-    return [(float(v), f"{lab}: calibration speed {speed_text(float(v))}", col)
+    return [(float(v), f"calibration {lab}" if speed_text(float(v)) in lab
+             else f"{lab}: calibration speed {speed_text(float(v))}", col)
             for v, lab, col in calibrated]
 
 
