@@ -101,7 +101,7 @@ def test_csv_input_gives_the_embedded_fit(demo_fit, tmp_path, capsys):
     # without the mass a CSV cannot be fitted
     code, _, err = run(capsys, "fit", csv, "--channel", "1", "--unit", "g", "--speed-kmh", 56,
                        "--out", tmp_path / "other.json")
-    assert code == 2 and "give mass_kg" in err and not (tmp_path / "other.json").exists()
+    assert code == 2 and "give --mass-kg" in err and not (tmp_path / "other.json").exists()
 
 
 def test_default_model_is_front_structure():
@@ -113,7 +113,7 @@ def test_default_model_is_front_structure():
     p = add_parser(argparse.ArgumentParser().add_subparsers())
     assert DEFAULT_MODEL == "front-structure"
     assert p.get_default("model") == "front-structure"
-    assert "front-structure (default)" in p.format_help()
+    assert "front-structure (default" in " ".join(p.format_help().split())
 
 
 BAD = [
@@ -129,7 +129,7 @@ BAD = [
      "contradict the breakpoint order"),
     (["--bounds", "k1=5"], "expected LOWER:UPPER"),
     (["--fix", "q=1"], "unknown parameter 'q'"),
-    (["--channel2", "2"], "has one body: channel2 does not apply"),
+    (["--channel2", "2"], "has one body: --channel2 does not apply"),
     (["--channel", "9"], "embedded:demo: no channel 9"),
     (["--settings", "foo=1"], "unknown setting 'foo'"),
     (["--settings", "popsize=0"], "popsize must be an integer >= 1"),

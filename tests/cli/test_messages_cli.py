@@ -26,7 +26,7 @@ def test_occupant_fit_without_its_mass_names_it_once(tmp_path, capsys):
                                     "--model", "occupant", "--quiet",
                                     "--out", str(tmp_path / "fit.json")])
     assert code == 2
-    assert err.strip().endswith("model 'occupant' needs the occupant's mass: give mass2_kg")
+    assert err.strip().endswith("model 'occupant' needs the occupant's mass: give --mass2-kg")
     assert err.count("\n") == 1
     assert not (tmp_path / "fit.json").exists()
 

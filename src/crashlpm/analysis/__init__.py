@@ -312,7 +312,8 @@ def _analyze_average(test: CrashTest, keys, **options) -> ChannelAnalysis:
 
 def _bridged(test: CrashTest, info: ChannelInfo):
     """The channel's data, gaps (samples without value) bridged by straight
-    lines (``fit`` refuses a gap inside its window before it gets here), and
+    lines (every fit refuses a gap inside its calibration window before it
+    gets here: :mod:`crashlpm.calibrate.data_checks`), and
     cut where the file says its valid data end ("NO VALID DATA AFTER 64.6
     MS": the samples after it are not measurements)."""
     import dataclasses

@@ -144,39 +144,53 @@ def _per_test(value_check):
     return check
 
 
-#: keys of a ``[[fit]]`` entry (and of ``[defaults]``) -> value check
-FIT_KEYS: dict[str, Callable[[Any], Any]] = {
-    "name": _str,
-    "path": _per_test(_str),
-    "channel": _per_test(_channel),
-    "channel2": _channel,
-    "unit": _per_test(_choice("g", "m/s2")),
-    "mass_kg": _per_test(_positive),
-    "speed_kmh": _per_test(_positive),
-    "mass2_kg": _positive,
-    "speed2_kmh": _number,
-    "static_crush_m": _per_test(_positive),
-    "test_weights": _positive_list,
-    "filter": _str,
-    "model": _str,
-    "breakpoints": _int,
-    "unloading": _choice("none", "plastic"),
-    "barrier_contact": _choice("compression", "bilateral"),
-    "options": _table(_option),
-    "optimizer": _str,
-    "seed": _int,
-    "settings": _table(_setting),
-    "objective": _str,
-    "weights": _table(_number),
-    "window": _window,
-    "bounds": _table(_pair),
-    "fix": _table(_number),
-    "free_line_ends": _bool,
-    "scheme": _choice("verlet", "euler-seed", "rk4"),
-    "predict_speeds_kmh": _positive_list,
-    "predict_masses_kg": _positive_list,
-    "extrapolation": _choice("linear-floor", "linear", "hold"),
+def _nonnegative(v):
+    x = _number(v)
+    if x < 0:
+        raise ValueError(f"expected a number >= 0, got {v!r}")
+    return x
+
+
+def _contact(v):
+    if isinstance(v, str):
+        return _choice("file", "detect")(v)
+    return _number(v)
+
+
+#: kind of a request field (:class:`crashlpm.calibrate.request.Spelling`) -> the
+#: check of a manifest value of that kind
+KINDS: dict[str, Callable[[Any], Any]] = {
+    "channel": _channel, "unit": _choice("g", "m/s2"), "positive": _positive,
+    "number": _number, "nonnegative": _nonnegative, "filter": _str, "contact": _contact,
+    "str": _str, "int": _int, "weights": _table(_number), "window": _window,
+    "settings": _table(_setting), "bounds": _table(_pair), "fixed": _table(_number),
+    "bool": _bool, "scheme": _choice("verlet", "euler-seed", "rk4"),
+    "positive_list": _positive_list, "unloading": _choice("none", "plastic"),
+    "barrier_contact": _choice("compression", "bilateral"), "options": _table(_option),
 }
+
+
+def _fit_keys() -> dict[str, Callable[[Any], Any]]:
+    """The ``[[fit]]`` keys: the entry's name and test path(s), the model's keys and
+    every field of the fit request (the ``fit`` command's options, spelt with
+    underscores), then a fit's predictions."""
+    from ..calibrate.request import MODEL_SPELLINGS, request_spellings
+
+    out: dict[str, Callable[[Any], Any]] = {"name": _str, "path": _per_test(_str)}
+    spellings = [*MODEL_SPELLINGS.values(), *(s for _c, _a, s in request_spellings().values())]
+    for s in spellings:
+        if s.manifest_key is None:
+            continue
+        check = KINDS[s.kind]
+        out[s.manifest_key] = _per_test(check) if s.per_test else check
+    out.update({"predict_speeds_kmh": _positive_list, "predict_masses_kg": _positive_list,
+                "extrapolation": _choice("linear-floor", "linear", "hold")})
+    return out
+
+
+#: keys of a ``[[fit]]`` entry (and of ``[defaults]``) -> value check
+FIT_KEYS: dict[str, Callable[[Any], Any]] = _fit_keys()
+
 
 def is_unset(key: str, value: Any) -> bool:
     """Whether ``key = value`` of a fit entry unsets the key (``false`` for a non-boolean key)."""

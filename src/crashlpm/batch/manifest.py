@@ -324,8 +324,13 @@ def _check_model(cfg: dict, fail) -> None:
 
 def model_of(cfg: Mapping[str, Any]):
     """The model of a fit entry (``model``, ``breakpoints``, ``unloading``, ...), with
-    the fit defaults ``crashlpm fit`` gives it for the entry's number of tests."""
+    the fit defaults ``crashlpm fit`` gives it for the entry's number of tests; without
+    ``model``, crashlpm's default model (front-structure), as ``crashlpm fit`` and
+    ``crashlpm.calibrate``."""
+    from ..calibrate.defaults import DEFAULT_MODEL
+    from ..errors import InputError
     from ..models import fit_default_options, get_model
+    from ..models.registry import family_of
 
     options = dict(cfg.get("options", {}))
     if "breakpoints" in cfg:
@@ -334,7 +339,14 @@ def model_of(cfg: Mapping[str, Any]):
         options["unloading"] = None if cfg["unloading"] == "none" else cfg["unloading"]
     if "barrier_contact" in cfg:
         options["contact"] = cfg["barrier_contact"]
-    name = cfg.get("model", "kelvin-piecewise")
+    name = cfg.get("model", DEFAULT_MODEL)
+    if "model" not in cfg:
+        foreign = [k for k in options if k not in family_of(name).options]
+        if foreign:
+            raise InputError(
+                f"{', '.join(foreign)} shape{'s' if len(foreign) == 1 else ''} another model "
+                f"than the default {name}: give the model (model = \"kelvin-piecewise\", "
+                "the default of manifests before crashlpm 0.2, for the Kelvin options)")
     path = cfg.get("path")
     tests = len(path) if isinstance(path, list) else 1
     return get_model(name, **{**fit_default_options(name, options, tests=tests), **options})

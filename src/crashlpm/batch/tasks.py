@@ -18,7 +18,7 @@ import traceback
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["run_fit", "run_predict", "run_study_chunk", "fit_kwargs", "prepare_test"]
+__all__ = ["run_fit", "run_predict", "run_study_chunk", "fit_request", "prepare_test"]
 
 
 def _worker() -> str:
@@ -55,96 +55,65 @@ def _json_ready(obj: Any) -> Any:
     return json.loads(dumps_json(obj, indent=None))
 
 
-def fit_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
-    """:func:`~crashlpm.calibrate.session.fit_test` keywords of a manifest fit entry."""
-    names = {"channel": "channel", "channel2": "channel2", "unit": "unit",
-             "mass_kg": "mass_kg", "speed_kmh": "speed_kmh", "mass2_kg": "mass2_kg",
-             "speed2_kmh": "speed2_kmh", "filter": "filter", "objective": "objective",
-             "weights": "weights", "optimizer": "optimizer", "seed": "seed",
-             "settings": "settings", "bounds": "bounds", "fix": "fixed",
-             "free_line_ends": "free_line_ends", "scheme": "scheme",
-             "static_crush_m": "static_crush_m", "test_weights": "test_weights"}
-    kw = {names[k]: v for k, v in cfg.items() if k in names}
-    if "window" in cfg:
-        w = cfg["window"]
-        kw["window"] = tuple(w) if isinstance(w, list) else w
-    if "bounds" in kw:
-        kw["bounds"] = {k: tuple(v) for k, v in kw["bounds"].items()}
-    if "filter" in kw and str(kw["filter"]).lower() == "none":
-        kw["filter"] = None
-    return kw
+def fit_request(cfg: dict[str, Any]):
+    """``(TestReading, CalibrationOptions)`` of a manifest fit entry: its keys are the
+    request's fields (:func:`crashlpm.calibrate.request.build_request`)."""
+    from ..calibrate.request import build_request
+
+    return build_request(cfg, by="key")
 
 
-#: fit_test keywords that read and condition the test (the coordinator's part)
-READ_KEYS = ("channel", "channel2", "unit", "mass_kg", "speed_kmh", "mass2_kg", "speed2_kmh",
-             "filter", "free_line_ends", "static_crush_m")
+def _paths(cfg: dict[str, Any]) -> list:
+    return list(cfg["path"]) if isinstance(cfg["path"], list) else [cfg["path"]]
 
 
 def prepare_test(cfg: dict[str, Any]) -> dict[str, Any]:
-    """Read and condition the test of the manifest fit ``cfg`` (on the coordinator).
+    """Read and condition the test(s) of the manifest fit ``cfg`` (on the coordinator).
 
     Returns an outcome whose ``result`` is what
-    :func:`~crashlpm.calibrate.session.prepare_fit` made of the test: the
-    conditioned pulses, masses, speeds and provenance. It travels to the
-    worker with the task, so a worker never reads ``cfg["path"]``.
+    :func:`~crashlpm.calibrate.session.prepare_tests` made of the tests: the
+    conditioned pulses, masses, speeds, provenance and warnings of each. It
+    travels to the worker with the task, so a worker never reads ``cfg["path"]``.
     """
     def work():
-        from ..calibrate.session import prepare_fit
+        from ..calibrate.request import manifest_names
+        from ..calibrate.session import prepare_tests
+        from ..spelling import spelled_as
         from .manifest import model_of
 
-        kw = fit_kwargs(cfg)
-        return _prepare(prepare_fit, cfg, model_of(cfg),
-                        {k: v for k, v in kw.items() if k in READ_KEYS}), None
+        with spelled_as(manifest_names()):
+            reading, options = fit_request(cfg)
+            return prepare_tests(_paths(cfg), model_of(cfg), reading, window=options.window,
+                                 free_line_ends=options.free_line_ends), None
     return _outcome(work)
-
-
-def _prepare(prepare_fit, cfg, model, read):
-    """The prepared test, or a list of them for a fit of several tests (``path`` a
-    list; a per-test key a value for all or a list with one value per test)."""
-    if not isinstance(cfg["path"], list):
-        return prepare_fit(cfg["path"], model, **read)
-    from ..errors import InputError
-
-    paths = cfg["path"]
-    out = []
-    for i, p in enumerate(paths):
-        one = {}
-        for k, v in read.items():
-            if isinstance(v, list):
-                if len(v) != len(paths):
-                    raise InputError(f"{k}: {len(v)} values for {len(paths)} tests")
-                v = v[i]
-            one[k] = v
-        out.append(prepare_fit(p, model, **one))
-    return out
 
 
 def run_fit(cfg: dict[str, Any], prepared: dict[str, Any] | None = None) -> dict[str, Any]:
     """Calibrate the manifest fit ``cfg``; the result is the fit file's content.
 
     ``prepared`` is :func:`prepare_test`'s outcome, made where the test can
-    be read; without it, the test is read here.
+    be read; without it, the test is read here. The fit is done when it is
+    usable (:func:`crashlpm.calibrate.fit.is_usable`, the rule of ``crashlpm fit``).
     """
     if prepared is not None and not prepared.get("ok"):
         return {**prepared, "result": None, "worker": _worker()}
 
     def work():
-        from ..calibrate.session import calibrate_prepared, prepare_fit
+        from ..calibrate.fit import is_usable
+        from ..calibrate.request import manifest_names
+        from ..calibrate.session import calibrate_prepared, prepare_tests
+        from ..spelling import spelled_as
         from .manifest import model_of
 
-        kw = fit_kwargs(cfg)
-        model = model_of(cfg)
-        read = {k: v for k, v in kw.items() if k in READ_KEYS}
-        test = (prepared["result"] if prepared is not None
-                else _prepare(prepare_fit, cfg, model, read))
-        rest = {k: v for k, v in kw.items() if k not in READ_KEYS}
-        res = calibrate_prepared(test, model, free_line_ends=read.get("free_line_ends", False),
-                                 **rest)
+        with spelled_as(manifest_names()):
+            model = model_of(cfg)
+            reading, options = fit_request(cfg)
+            tests = (prepared["result"] if prepared is not None
+                     else prepare_tests(_paths(cfg), model, reading, window=options.window,
+                                        free_line_ends=options.free_line_ends))
+            res = calibrate_prepared(tests, model, options=options)
         data = _json_ready(res.to_dict())
-        # status 1 (stopped at its iteration limit, success false in scipy's sense) with
-        # a usable run (model metrics) is a fit, as before: its file says so in "status"
-        # and "warnings"; a run that diverged has no model metrics and fails
-        error = None if (res.success or (res.status == 1 and res.metrics_model)) else (
+        error = None if is_usable(res) else (
             f"the fit did not converge ({res.termination}: {res.message})")
         return data, error
     return _outcome(work)

@@ -22,8 +22,8 @@ from .optimizers import run_optimizer  # noqa: F401  (multi.py calls it through 
 from .result import Fit, speed_in_mps
 from .space import ParameterSpace
 
-__all__ = ["calibrate_pulses", "DEFAULT_OPTIMIZER", "DEFAULT_OBJECTIVE", "DEFAULT_WINDOW",
-           "pulse_record"]
+__all__ = ["calibrate_pulses", "is_usable", "DEFAULT_OPTIMIZER", "DEFAULT_OBJECTIVE",
+           "DEFAULT_WINDOW", "pulse_record"]
 
 from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW
 
@@ -84,27 +84,13 @@ def _check_pulses(ks: Sequence[Kinematics]) -> None:
 def _pair_test(model, ks, mass_kg, mass2_kg, speed_mps, speed2_mps):
     """The two-vehicle test's :class:`~crashlpm.analysis.PairMetrics` (mutual crush,
     momentum and plausibility checks), or None for other models."""
-    if model.name != "two-vehicle" or len(ks) < 2:
+    if not model.second_speed or len(ks) < 2:  # two vehicles, each with its own speed
         return None
     from ..analysis import pair_metrics
 
     return pair_metrics(ks[0].t, ks[0].a, ks[1].a, v1=speed_mps,
                         v2=0.0 if speed2_mps is None else speed2_mps,
                         masses=None if mass2_kg is None else (mass_kg, mass2_kg))
-
-
-def _line_ends(model, metrics: dict, speed_mps: float) -> dict[str, float]:
-    """Fixed ends of the vehicle's piecewise lines: x_end = Cm, v_end = v0 (Munyazikwiye et al. 2018)."""
-    out = {}
-    cm = metrics.get("max_crush_m")
-    for s in model.specs:
-        if s.end_of is None or s.name.rstrip("0123456789") not in ("x", "v"):
-            continue
-        if s.end_of == "max_crush" and cm is not None and math.isfinite(cm):
-            out[s.name] = float(cm)
-        elif s.end_of == "impact_speed":
-            out[s.name] = float(speed_mps)
-    return out
 
 
 def calibrate_pulses(
@@ -209,6 +195,22 @@ def calibrate_pulses(
         optimizer=optimizer, seed=seed, settings=settings, polish_settings=polish_settings,
         bounds=bounds, fixed=fixed, free_line_ends=free_line_ends, scheme=scheme,
         extrapolation=extrapolation, progress=progress, ensemble=ensemble)
+
+
+def is_usable(fit) -> bool:
+    """Whether a fit's result can be used: the one rule of ``crashlpm fit`` (exit 0
+    or 1), a batch's fits (done or failed) and the API.
+
+    A fit that converged is usable; so is one whose search stopped at its
+    budget (``status`` 1) when its best set's run over the whole record has
+    model metrics: its file says so (``"success": false``, ``"status": 1``)
+    and its warnings say why. A fit with no finite cost or whose best run
+    diverged (``status`` -1, no model metrics) is not.
+    """
+    get = fit.get if isinstance(fit, Mapping) else (lambda k: getattr(fit, k, None))
+    if get("success"):
+        return True
+    return get("status") == 1 and bool(get("metrics_model"))
 
 
 def _thin(history, n: int = 200) -> list[list[float]]:

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FormatError, InputError
+from ..spelling import spell
 
 __all__ = ["load_parameters", "positive_number", "finite_number", "read_fit", "check_fit",
            "calibrated_range", "RANGE_TOLERANCE", "STATUS", "status_of", "speed_in_mps",
@@ -270,13 +271,13 @@ def status_of(termination: str | None, cost: float | None) -> int:
 def speed_in_mps(speed_kmh=None, speed_mps=None, *, name: str = "speed") -> float | None:
     """One speed from ``{name}_kmh`` or ``{name}_mps`` (at most one of them), m/s."""
     if speed_kmh is not None and speed_mps is not None:
-        raise InputError(f"give {name}_kmh or {name}_mps, not both")
+        raise InputError(f"give {spell(name + '_kmh')} or {spell(name + '_mps')}, not both")
     for v, unit in ((speed_kmh, "kmh"), (speed_mps, "mps")):
         if v is None:
             continue
         if isinstance(v, bool) or not isinstance(v, numbers.Real) \
                 or not math.isfinite(float(v)):
-            raise InputError(f"{name}_{unit} must be a finite number, got {v!r}")
+            raise InputError(f"{spell(f'{name}_{unit}')} must be a finite number, got {v!r}")
         return float(v) / 3.6 if unit == "kmh" else float(v)
     return None
 
@@ -296,17 +297,17 @@ def run_settings(model, *, mass_kg: float, speed_mps: float, mass2_kg: float | N
     out = {"mass_kg": float(mass_kg), "speed_mps": float(speed_mps)}
     if model.second_mass is None:
         if mass2_kg is not None or speed2_mps is not None:
-            raise InputError(f"model {model.name!r} has one mass: mass2_kg and speed2_kmh "
-                             "(or speed2_mps) do not apply")
+            given = spell("mass2_kg") if mass2_kg is not None else spell("speed2_kmh")
+            raise InputError(f"model {model.name!r} has one mass: {given} does not apply")
         return out
     if mass2_kg is None:
         where = f"{source}: " if source else ""
         raise InputError(f"{where}model {model.name!r} needs the second mass "
-                         f"({model.second_mass}): give mass2_kg")
+                         f"({model.second_mass}): give {spell('mass2_kg')}")
     out["mass2_kg"] = float(mass2_kg)
     if not model.second_speed:
         if speed2_mps is not None:
-            raise InputError(f"model {model.name!r}: a second speed, speed2_mps or speed2_kmh "
+            raise InputError(f"model {model.name!r}: a second speed, {spell('speed2_kmh')}, "
                              "does not apply (both bodies start at the impact speed)")
         return out
     out["speed2_mps"] = 0.0 if speed2_mps is None else float(speed2_mps)

@@ -54,6 +54,8 @@ class TestPulses:
     static_crush_m: float | None = None
     provenance: Mapping[str, Any] | None = None
     fixed: Mapping[str, float] | None = None
+    #: what the checks of its channels found (:mod:`crashlpm.calibrate.data_checks`)
+    warnings: tuple[str, ...] = ()
 
 
 class MultiProblem:
@@ -134,7 +136,8 @@ def _as_test(obj) -> TestPulses:
                           speed_mps=float(obj["speed_mps"]), mass2_kg=obj.get("mass2_kg"),
                           speed2_mps=obj.get("speed2_mps"),
                           static_crush_m=obj.get("static_crush_m"),
-                          provenance=obj.get("provenance"), fixed=obj.get("fixed"))
+                          provenance=obj.get("provenance"), fixed=obj.get("fixed"),
+                          warnings=tuple(obj.get("warnings") or ()))
     raise InputError(f"expected a test's kinematics and conditions, got {type(obj).__name__}")
 
 
@@ -294,8 +297,8 @@ def calibrate_tests(
     parameter sets nearly as good as the best. The other arguments are those
     of :func:`~crashlpm.calibrate.fit.calibrate_pulses`.
     """
-    from .defaults import DEFAULT_WINDOW
     from .ensemble import build_ensemble
+    from .request import default_window
 
     items = [_as_test(t) for t in tests]
     if not items:
@@ -303,7 +306,7 @@ def calibrate_tests(
     obj = objective if isinstance(objective, Objective) else Objective(
         name=objective, weights=dict(weights or {}))
     if window is None:
-        window = "contact-end" if getattr(model, "unloading", None) else DEFAULT_WINDOW
+        window = default_window(model)
     cases = [_case(t, model, window, scheme, extrapolation) for t in items]
     space = _shared_space(model, cases, bounds, fixed, free_line_ends)
     problems = [Problem(model, c.ref, space, obj, c.sim, static_crush_m=c.test.static_crush_m)
@@ -359,7 +362,8 @@ def calibrate_tests(
         "metrics_test": first.m_test, "metrics_model": run0["record"]["metrics_model"],
         "quality": _quality(first.ks[0], run0["full"], first.win)
         if run0["record"]["metrics_model"] else None,
-        "warnings": _warnings(space, params, opt_status, out.termination)
+        "warnings": list(dict.fromkeys(w for t in items for w in t.warnings))
+        + _warnings(space, params, opt_status, out.termination)
         + ([message] if status == -1 and opt_status != -1 else []),
         "iso18571": run0["record"]["iso18571"],
         "history": _thin(out.history),
@@ -369,7 +373,8 @@ def calibrate_tests(
     }
     _second_body(data, first, run0)
     full0 = run0["full"]
-    if model.name == "occupant" and len(first.ks) > 1 and len(full0.bodies) > 1 and run0["ok"]:
+    if callable(getattr(model, "slack_of", None)) and len(first.ks) > 1 \
+            and len(full0.bodies) > 1 and run0["ok"]:  # a restrained occupant
         data["occupant"] = _fit._occupant_metrics(first.ks, full0, first.ks[0].t,
                                                   model.slack_of(params))
     if callable(getattr(model, "modes", None)) and first.test.mass2_kg is not None:

@@ -14,7 +14,7 @@ so the API and the command line do the same thing.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -22,12 +22,22 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..signals.integrate import Kinematics
+from ..spelling import spell
 from ..units import G
-from .defaults import DEFAULT_MODEL
-from .fit import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW, calibrate_pulses
+from .defaults import DEFAULT_MODEL, DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER
+from .fit import calibrate_pulses
+from .request import (
+    AUTO_FILTER,
+    CalibrationOptions,
+    TestReading,
+    default_window,
+    options_from_keywords,
+    reading_from_keywords,
+)
 from .result import Fit
 
-__all__ = ["calibrate", "fit_test", "prepare_fit", "calibrate_prepared"]
+__all__ = ["calibrate", "calibrate_request", "prepare_fit", "prepare_tests",
+           "calibrate_prepared", "fit_test"]
 
 
 def _common_grid(k1: Kinematics, k2: Kinematics) -> tuple[Kinematics, Kinematics]:
@@ -56,16 +66,18 @@ def calibrate(
     model=DEFAULT_MODEL,
     *,
     model_options: Mapping[str, Any] | None = None,
-    channel: int | str | None = None,
+    channel: int | str | Sequence[int | str] | None = None,
     channel2: int | str | None = None,
-    unit: str | None = None,
-    mass_kg: float | None = None,
-    speed_kmh: float | None = None,
-    speed_mps: float | None = None,
+    unit: str | Sequence[str] | None = None,
+    mass_kg: float | Sequence[float] | None = None,
+    speed_kmh: float | Sequence[float] | None = None,
+    speed_mps: float | Sequence[float] | None = None,
     mass2_kg: float | None = None,
     speed2_kmh: float | None = None,
     speed2_mps: float | None = None,
-    filter: str | None = "cfc60",
+    static_crush_m: float | Sequence[float] | None = None,
+    filter: str | None = AUTO_FILTER,
+    filter2: str | None = None,
     contact: str | float = "file",
     objective: str = DEFAULT_OBJECTIVE,
     weights: Mapping[str, float] | None = None,
@@ -73,227 +85,246 @@ def calibrate(
     optimizer: str = DEFAULT_OPTIMIZER,
     seed: int = 0,
     settings: Mapping[str, Any] | None = None,
+    polish_settings: Mapping[str, Any] | None = None,
     bounds: Mapping[str, Any] | None = None,
     fixed: Mapping[str, float] | None = None,
     free_line_ends: bool = False,
     scheme: str = "verlet",
-    progress=None,
-    static_crush_m: float | None = None,
+    extrapolation: str = "linear",
     test_weights: Sequence[float] | None = None,
     ensemble: bool | Mapping[str, Any] = True,
-    **pulse_options: Any,
+    progress: Callable[[Any], None] | None = None,
 ) -> Fit:
-    """Read a test, condition its channel(s) and calibrate ``model`` to them.
+    """Read a test (or several tests of one design), condition its channel(s) and
+    calibrate ``model`` to them.
+
+    The keywords are the fields of the request (:mod:`crashlpm.calibrate.request`):
+    :class:`~crashlpm.calibrate.request.TestReading` (what to read from each test)
+    and :class:`~crashlpm.calibrate.request.CalibrationOptions` (how to search);
+    ``crashlpm fit``'s options and a batch manifest's keys are the same fields.
 
     Parameters
     ----------
-    test : str, PathLike, CrashTest or list of them
+    test : str, PathLike, CrashTest, Kinematics or list of them
         EV5 folder, ISO-MME folder, CSV file or ``embedded:demo``, or a test
         already read. A list of several tests of one design calibrates one
         parameter set to all of them (the sum of their objectives,
-        ``test_weights``); a list of one test is that test. (Conditioned kinematics,
-        :class:`~crashlpm.signals.integrate.Kinematics`, go on to
-        :func:`~crashlpm.calibrate.fit.calibrate_pulses`.)
+        ``test_weights``); a list of one test is that test. Conditioned
+        kinematics (:class:`~crashlpm.signals.integrate.Kinematics`, one per
+        body) go to :func:`~crashlpm.calibrate.fit.calibrate_pulses`.
     model : str or crashlpm.models.Model
         A registry name (with ``model_options``) or a model value; default
-        :data:`~crashlpm.calibrate.defaults.DEFAULT_MODEL` (``front-structure``).
+        ``front-structure`` (:data:`~crashlpm.calibrate.defaults.DEFAULT_MODEL`).
         A name whose options shape none of its form takes the fit defaults of
-        :data:`~crashlpm.models.FIT_DEFAULTS` (the elasto-plastic two-mass
-        models, the occupant's fitted slack, front-structure's two-line
-        unloading, and from several tests its viscous term beside the rate
-        factor: :data:`~crashlpm.models.FIT_DEFAULTS_SEVERAL_TESTS`), as
-        ``crashlpm fit`` does; a model value is used as it is.
-    channel : int or str, optional
+        its family (:func:`crashlpm.models.fit_default_options`: the
+        elasto-plastic two-mass models, the occupant's fitted slack,
+        front-structure's two-line unloading and, from several tests, its
+        viscous term beside the rate factor), as ``crashlpm fit`` does; a
+        model value is used as it is.
+    model_options : mapping, optional
+        Options of a model name (``{"breakpoints": 3}``).
+    channel : int, str or list, optional
         The vehicle's acceleration channel (the only one if omitted);
         ``"93+94"`` averages channels (the provenance's ``average`` keeps the
-        channels, the spread between them and each one's Cm).
+        channels, the spread between them and each one's Cm). Several tests:
+        one for all or a list with one per test (a comma string ``"93,12"``
+        is that list; with one test it is refused, ``"93+94"`` averages).
     channel2 : int or str, optional
-        The second body's channel: the occupant's chest for the occupant
-        model, the other vehicle for the two-vehicle model. Needed by
-        models with two bodies.
-    mass_kg, mass2_kg : float, optional
-        Override the file (CSV input has no metadata: give mass and speed).
-        ``mass2_kg`` defaults to the file's vehicle 2 (two-vehicle) or the
-        test's occupant mass where the file has one.
-    speed_kmh, speed_mps, speed2_kmh, speed2_mps : float, optional
-        Impact speeds overriding the file (either unit, not both).
-    filter, contact :
-        Conditioning (see :func:`crashlpm.signals.condition`).
-    window : optional
-        Default ``contact-tm``; ``contact-end`` when the model has an
-        unloading rule (rebound is what it is for).
-    static_crush_m : float, optional
+        The second body's channel: the occupant's chest, the other vehicle,
+        the engine block. Needed by models with two bodies.
+    unit : {"g", "m/s2"}, optional
+        Unit of a CSV file's signal columns.
+    mass_kg, speed_kmh, speed_mps : float or list, optional
+        Test mass, kg, and impact speed (km/h or m/s, not both), overriding
+        the file (CSV input has no metadata: give them).
+    mass2_kg : float, optional
+        The second body's mass, kg: default the file's vehicle 2
+        (two-vehicle) or the test's occupant where the file has one.
+    speed2_kmh, speed2_mps : float, optional
+        Two-vehicle: the target's speed over the ground toward the bullet.
+    static_crush_m : float or list, optional
         Static crush measured after the test, m (CSV and ISO-MME files do not
         carry it; for EV5 the file's largest value is the default).
+    filter : str or None
+        Filter of the test channels: ``"auto"`` (default: each channel's SAE
+        J211-1 class, CFC 60 for vehicle structure, 180 for a chest, 600 for
+        an engine block), ``"cfc60"``, ``"cfc180"``, ``"cfc600"``,
+        ``"cfc1000"``, ``"fir"`` or ``"none"``.
+    filter2 : str, optional
+        Filter of the second body's channel; default as ``filter``.
+    contact : {"file", "detect"} or float
+        Contact time (see :func:`crashlpm.signals.condition`).
+    objective : {"nsse", "sae-accel", "mix"}
+        Default ``nsse`` (Munyazikwiye et al. 2017a); ``weights`` for nsse/mix.
+    window : str or (float, float), optional
+        ``contact-tm``, ``contact-end``, ``contact-rebound`` or times in s
+        from contact; default ``contact-tm``, ``contact-end`` for a model
+        that unloads (:func:`~crashlpm.calibrate.request.default_window`).
+    optimizer : str
+        ``ga``, ``de``, ``cmaes``, ``pso``, ``lsq``, ``slsqp``, ``ip`` or
+        ``GLOBAL+LOCAL``; default ``de+lsq``.
+    seed : int
+        Reproducibility seed.
+    settings, polish_settings : mapping, optional
+        Optimizer settings (``crashlpm.calibrate.optimizers.DEFAULTS``).
+    bounds : mapping, optional
+        ``{name: (lower, upper)}``, SI, over the defaults derived from the test.
+    fixed : mapping, optional
+        ``{name: value}`` held constant.
+    free_line_ends : bool
+        Search the ends of the piecewise lines too, instead of fixing them at
+        the test's Cm and v0 (Munyazikwiye et al. 2018).
+    scheme : {"verlet", "euler-seed", "rk4"}
+    extrapolation : str
+        Line-end rule of the calibration's runs.
     test_weights : sequence of float, optional
         Several tests: the weight of each test's objective (default 1 each).
-        ``channel``, ``unit``, ``mass_kg``, ``speed_kmh`` (``speed_mps``)
-        and ``static_crush_m`` take one value for every test or a list with
-        one value per test.
     ensemble : bool or mapping
         Keep the parameter sets nearly as good as the best (see
         :mod:`crashlpm.calibrate.ensemble`; a mapping gives its options).
-    The other arguments are those of :func:`~crashlpm.calibrate.fit.calibrate_pulses`.
+    progress : callable, optional
+        Called with the search's counters after every population.
 
     Returns
     -------
     Fit
+        The calibrated model; :func:`~crashlpm.calibrate.fit.is_usable` says
+        whether its result can be used.
+
+    Raises
+    ------
+    InputError
+        For a bad request (a wrong option, a per-test list of the wrong
+        length, a channel with samples without value inside the window).
+
+    Examples
+    --------
+    >>> import crashlpm
+    >>> fit = crashlpm.calibrate("embedded:demo", channel=1)  # doctest: +SKIP
+    >>> fit.model, round(fit.speed_kmh, 1)                    # doctest: +SKIP
+    ('front-structure', 56.0)
     """
+    tests = list(test) if isinstance(test, (list, tuple)) and not _is_pulses(test) else [test]
+    if not tests:
+        raise InputError("calibrate needs the test's kinematics or a test: got an empty list")
+    model = _model_of(model, model_options, tests=len(tests))
+    reading = reading_from_keywords(
+        channel=channel, channel2=channel2, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
+        speed_mps=speed_mps, mass2_kg=mass2_kg, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
+        static_crush_m=static_crush_m, filter=filter, filter2=filter2, contact=contact)
+    options = CalibrationOptions(
+        objective=objective, weights=weights, window=window, optimizer=optimizer, seed=seed,
+        settings=settings, polish_settings=polish_settings, bounds=bounds, fixed=fixed,
+        free_line_ends=free_line_ends, scheme=scheme, extrapolation=extrapolation,
+        test_weights=None if test_weights is None else tuple(test_weights),
+        ensemble=ensemble)
+    return calibrate_request(tests, model, reading, options, progress=progress)
+
+
+def calibrate_request(tests: Sequence[Any], model, reading: TestReading,
+                      options: CalibrationOptions, *, progress=None) -> Fit:
+    """Calibrate ``model`` to ``tests`` read by ``reading`` with ``options``: the one
+    route of :func:`calibrate`, ``crashlpm fit`` and a batch's fits."""
+    tests = list(tests)
+    if len(tests) == 1 and _is_pulses(tests[0]):
+        return _calibrate_kinematics(tests[0], model, reading, options, progress)
+    prepared = prepare_tests(tests, model, reading, window=options.window,
+                             free_line_ends=options.free_line_ends)
+    return calibrate_prepared(prepared, model, options=options, progress=progress)
+
+
+def _model_of(model, model_options, *, tests: int):
     from ..models import Model, fit_default_options, get_model
-    from .fitfile import speed_in_mps
 
     if isinstance(model, str):  # a name takes the fit's defaults, as `crashlpm fit` does
         options = dict(model_options or {})
-        tests = len(test) if isinstance(test, (list, tuple)) else 1
         defaults = fit_default_options(model, options, tests=tests)
-        model = get_model(model, **{**defaults, **options})
-    elif not isinstance(model, Model):
+        return get_model(model, **{**defaults, **options})
+    if not isinstance(model, Model):
         raise InputError(f"model must be a model name or a crashlpm.models model, got {model!r}")
-    elif model_options:
+    if model_options:
         raise InputError("model_options apply to a model name, not to a model value")
-    common = dict(objective=objective, weights=weights, window=window, optimizer=optimizer,
-                  seed=seed, settings=settings, bounds=bounds, fixed=fixed,
-                  free_line_ends=free_line_ends, scheme=scheme, progress=progress,
-                  ensemble=ensemble)
-    if _is_pulses(test):  # the pulse-level calibration, under its former name
-        return calibrate_pulses(test, model, mass_kg=mass_kg, speed_kmh=speed_kmh,
-                                speed_mps=speed_mps, mass2_kg=mass2_kg, speed2_kmh=speed2_kmh,
-                                speed2_mps=speed2_mps, static_crush_m=static_crush_m,
-                                **common, **pulse_options)
-    if pulse_options:
-        raise InputError(f"unknown option(s) of calibrate: {', '.join(sorted(pulse_options))}")
-    if isinstance(test, (list, tuple)):
-        if not test:
-            raise InputError("calibrate needs the test's kinematics or a test: got an empty list")
-        if len(test) > 1:
-            return _calibrate_many(
-                list(test), model, channel=channel, channel2=channel2, unit=unit,
-                mass_kg=mass_kg, speed_kmh=speed_kmh, speed_mps=speed_mps, mass2_kg=mass2_kg,
-                speed2_kmh=speed2_kmh, speed2_mps=speed2_mps, filter=filter, contact=contact,
-                static_crush_m=static_crush_m, test_weights=test_weights, **common)
-        test = test[0]
-        channel, unit, mass_kg, speed_kmh, speed_mps, static_crush_m = (
-            _first(v) for v in (channel, unit, mass_kg, speed_kmh, speed_mps, static_crush_m))
-    if test_weights is not None and len(list(test_weights)) != 1:
-        raise InputError(f"test_weights: one test, got {len(list(test_weights))} weights")
-    v1 = speed_in_mps(speed_kmh, speed_mps)
-    v2 = speed_in_mps(speed2_kmh, speed2_mps, name="speed2")
-    return _calibrate_test(
-        test, model, channel=channel, channel2=channel2, unit=unit, mass_kg=mass_kg,
-        speed_kmh=None if v1 is None else v1 * 3.6, mass2_kg=mass2_kg,
-        speed2_kmh=None if v2 is None else v2 * 3.6, filter=filter, contact=contact,
-        static_crush_m=static_crush_m, **common)
+    return model
 
 
-def _first(v):
-    """One test: a one-item list of a per-test option is its value."""
-    if isinstance(v, (list, tuple)):
-        if len(v) != 1:
-            raise InputError(f"one test, but {len(v)} values of a per-test option: {list(v)}")
-        return v[0]
-    return v
+def _calibrate_kinematics(pulses, model, reading: TestReading, options: CalibrationOptions,
+                          progress) -> Fit:
+    """Conditioned kinematics: :func:`~crashlpm.calibrate.fit.calibrate_pulses`."""
+    (one,) = reading.per_test(1)
+    kw = options.search_keywords()
+    if kw.pop("test_weights") not in (None, (1.0,), [1.0]):
+        raise InputError("test_weights: the kinematics of one test take no weights")
+    return calibrate_pulses(pulses, model, mass_kg=one.mass_kg, speed_mps=one.speed_mps,
+                            mass2_kg=one.mass2_kg, speed2_mps=one.speed2_mps,
+                            static_crush_m=one.static_crush_m, progress=progress, **kw)
 
 
-def _per_test(value, n: int, name: str) -> list:
-    """A per-test option: one value for every test, or one value per test."""
-    if isinstance(value, (list, tuple)):
-        if len(value) != n:
-            raise InputError(f"{name}: {len(value)} values for {n} tests; give one value "
-                             "for all or one per test")
-        return list(value)
-    return [value] * n
-
-
-_PER_TEST = ("channel", "unit", "mass_kg", "speed_kmh", "speed_mps", "static_crush_m")
-
-
-def _calibrate_many(tests: list, model, *, channel2, mass2_kg, speed2_kmh, speed2_mps,
-                    filter, contact, test_weights, free_line_ends, fixed, window,
-                    **options) -> Fit:
-    """Several tests of one design, one parameter set (see :func:`calibrate`)."""
-    from .fitfile import speed_in_mps
-    from .multi import calibrate_tests
-
-    n = len(tests)
-    per = {k: _per_test(options.pop(k), n, k) for k in _PER_TEST}
-    v2 = speed_in_mps(speed2_kmh, speed2_mps, name="speed2")
-    prepared = []
-    for i, test in enumerate(tests):
-        if isinstance(test, Kinematics) or _is_pulses(test):
+def prepare_tests(tests: Sequence[Any], model, reading: TestReading, *, window=None,
+                  free_line_ends: bool = False) -> list[dict[str, Any]]:
+    """:func:`prepare_fit` of every test, each with its own reading
+    (:meth:`TestReading.per_test`, the one per-test rule)."""
+    readings = reading.per_test(len(tests))
+    out = []
+    for test, one in zip(tests, readings):
+        if _is_pulses(test):
             raise InputError("several tests: give paths or CrashTest values (conditioned "
                              "kinematics go to calibrate_tests)")
-        v = speed_in_mps(per["speed_kmh"][i], per["speed_mps"][i])
-        prepared.append(prepare_fit(
-            test, model, channel=per["channel"][i], channel2=channel2, unit=per["unit"][i],
-            mass_kg=per["mass_kg"][i], speed_kmh=None if v is None else v * 3.6,
-            mass2_kg=mass2_kg, speed2_kmh=None if v2 is None else v2 * 3.6, filter=filter,
-            contact=contact, free_line_ends=free_line_ends,
-            static_crush_m=per["static_crush_m"][i]))
-    if window is None:
-        window = "contact-end" if getattr(model, "unloading", None) else DEFAULT_WINDOW
-    return calibrate_tests(prepared, model, test_weights=test_weights, window=window,
-                           fixed=fixed, free_line_ends=free_line_ends, **options)
+        out.append(prepare_fit(test, model, one, window=window, free_line_ends=free_line_ends))
+    return out
 
 
-def _open(test, *, unit, mass_kg, speed_kmh, static_crush_m=None):
+def _open(test, reading: TestReading):
     from ..io import CrashTest, open_test
 
+    mass_kg, speed_kmh, static = reading.mass_kg, reading.speed_kmh, reading.static_crush_m
     if isinstance(test, CrashTest):
-        if unit is not None:
-            raise InputError("unit applies to a CSV file, not to a test already read")
-        if mass_kg is None and speed_kmh is None and static_crush_m is None:
+        if reading.unit is not None:
+            raise InputError(f"{spell('unit')} applies to a CSV file, not to a test already read")
+        if mass_kg is None and speed_kmh is None and static is None:
             return test
         number = test.vehicles[0].number if test.vehicles else 1
         return test.with_vehicle(number, mass_kg=mass_kg, speed_kmh=speed_kmh,
-                                 static_crush_m=static_crush_m)
-    return open_test(test, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
-                     static_crush_m=static_crush_m)
+                                 static_crush_m=static)
+    return open_test(test, unit=reading.unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
+                     static_crush_m=static)
 
 
 def fit_test(path, model, **options: Any) -> Fit:
-    """The former name of :func:`calibrate` (a test and a model value)."""
+    """The former name of :func:`calibrate`; removed in crashlpm 0.3."""
+    import warnings
+
+    warnings.warn("crashlpm.calibrate.session.fit_test is crashlpm.calibrate; fit_test is "
+                  "removed in crashlpm 0.3", FutureWarning, stacklevel=2)
     return calibrate(path, model, **options)
 
 
-def _calibrate_test(test, model, *, channel, channel2, unit, mass_kg, speed_kmh, mass2_kg,
-                    speed2_kmh, filter, contact, free_line_ends, fixed, window,
-                    static_crush_m=None, **options) -> Fit:
-    prepared = prepare_fit(test, model, channel=channel, channel2=channel2, unit=unit,
-                           mass_kg=mass_kg, speed_kmh=speed_kmh, mass2_kg=mass2_kg,
-                           speed2_kmh=speed2_kmh, filter=filter, contact=contact,
-                           free_line_ends=free_line_ends, static_crush_m=static_crush_m)
-    return calibrate_prepared(prepared, model, fixed=fixed, window=window,
-                              free_line_ends=free_line_ends, **options)
+def prepare_fit(test, model, reading: TestReading | None = None, *,
+                window: str | tuple[float, float] | None = None,
+                free_line_ends: bool = False, **keywords: Any) -> dict[str, Any]:
+    """Read one test and condition its channel(s): everything a fit needs from the test.
 
-
-def prepare_fit(
-    test,
-    model,
-    *,
-    channel: int | str | None = None,
-    channel2: int | str | None = None,
-    unit: str | None = None,
-    mass_kg: float | None = None,
-    speed_kmh: float | None = None,
-    mass2_kg: float | None = None,
-    speed2_kmh: float | None = None,
-    filter: str | None = "cfc60",
-    contact: str | float = "file",
-    free_line_ends: bool = False,
-    static_crush_m: float | None = None,
-) -> dict[str, Any]:
-    """Read a test and condition its channel(s): everything a fit needs from the test.
-
-    The arguments are those of :func:`calibrate`. The returned dict is plain
-    data (the pulses as :class:`~crashlpm.signals.integrate.Kinematics`, the
-    masses and speeds, the restraint's fixed line ends, the provenance), so
-    it can be sent to a process that cannot read the test's path
+    ``reading`` is the test's :class:`~crashlpm.calibrate.request.TestReading`
+    (one value per field), or its fields as keywords (those of
+    :func:`calibrate`). The channels are checked first
+    (:func:`~crashlpm.calibrate.data_checks.check_channels`): their quality
+    flags become the fit's warnings, and samples without value inside the
+    calibration window (``window``, default the model's) are refused. The
+    returned dict is plain data (the pulses as
+    :class:`~crashlpm.signals.integrate.Kinematics`, the masses and speeds,
+    the restraint's fixed line ends, the provenance, the warnings), so it
+    can be sent to a process that cannot read the test's path
     (:func:`calibrate_prepared` runs the calibration from it).
     """
     from ..analysis import analyze_channel, channel_keys, own_speed, pick_channel
+    from .data_checks import check_channels
 
-    test = _open(test, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
-                 static_crush_m=static_crush_m)
+    if reading is None:
+        reading = reading_from_keywords(**keywords)
+    elif keywords:
+        raise InputError(f"give a reading or its keywords, not both: {', '.join(keywords)}")
+    (reading,) = reading.per_test(1)
+    channel, filter, contact = reading.channel, reading.filter, reading.contact
+    test = _open(test, reading)
     average = None
     if channel is not None and len(channel_keys(channel)) > 1:
         # the mean of several channels ("93+94"): conditioned as one channel, the
@@ -301,20 +332,23 @@ def prepare_fit(
         first = analyze_channel(test, channel, filter=filter, contact=contact)
         info = first.channel
         per = first.average["metrics"]
-        alone = [analyze_channel(test, k, filter=filter, contact=contact).pulse
+        alone = [analyze_channel(test, k, filter=filter, contact=contact)
                  for k in first.average["channels"]]
+        used = [a.channel for a in alone]
         average = {"channels": first.average["channels"], "spread": first.average["spread"],
-                   "spread_conditioned": _pulse_spread([p.kinematics for p in alone]),
+                   "spread_conditioned": _pulse_spread([a.pulse.kinematics for a in alone]),
                    "max_crush_m": (per.get("max_crush_m") or {}).get("channels"),
                    "metrics": per}
     else:
         info = pick_channel(test, None if channel is None else str(channel))
         first = analyze_channel(test, info.number, filter=filter, contact=contact)
+        used = [info]
     veh = first.vehicle
-    m1 = mass_kg if mass_kg is not None else (None if veh is None else veh.mass_kg)
+    m1 = reading.mass_kg if reading.mass_kg is not None else (
+        None if veh is None else veh.mass_kg)
     if m1 is None or not (m1 > 0):
         raise InputError(f"{test.source}: no test mass for channel {info.number}; "
-                         "give mass_kg")
+                         f"give {spell('mass_kg')}")
     v1 = first.pulse.speed_mps
     pulses = [first.pulse.kinematics]
     prov: dict[str, Any] = {
@@ -328,51 +362,58 @@ def prepare_fit(
         prov.update({"channel": info.code, "average": average})
     m2 = v2 = None
     two = len(model.body_names) > 1
+    second = None
     if two:
-        info2 = test.info(str(channel2)) if channel2 is not None else None
+        info2 = test.info(str(reading.channel2)) if reading.channel2 is not None else None
         if model.second_mass is not None:
-            m2, src = (mass2_kg, "given") if mass2_kg is not None else _file_mass2(
-                test, model, info2)
+            m2, src = (reading.mass2_kg, "given") if reading.mass2_kg is not None \
+                else _file_mass2(test, model, info2)
             if m2 is None:
                 raise InputError(f"model {model.name!r} needs {model.second_mass}: "
-                                 "give mass2_kg")
+                                 f"give {spell('mass2_kg')}")
             prov["mass2_source"] = src
-            if (test.format in getattr(model, "parts_of_test_mass", ()) and mass_kg is None
-                    and src != "file" and m1 > m2):
+            if (test.format in getattr(model, "parts_of_test_mass", ())
+                    and reading.mass_kg is None and src != "file" and m1 > m2):
                 # the test mass holds both bodies (an NHTSA test weight includes the
                 # dummies; a compartment is part of its vehicle): the first body is
                 # the rest, so that both carry the test's momentum
                 m1 = m1 - m2
                 prov["mass_note"] = f"first body = test mass less the second's {m2:g} kg"
+        speed2_kmh = reading.speed2_kmh
         if info2 is not None:
+            filter2 = reading.filter_second
             if getattr(model, "second_speed", False):
                 # speeds over the ground as the file gives them (a parked target: 0);
                 # condition in the frame where the target meets the bullet at the
                 # closing speed, then shift back to the target's own speed
                 v2 = own_speed(test, info2, speed2_kmh)
                 vc = v1 + v2
-                second = analyze_channel(test, info2.number, filter=filter, contact=contact,
+                second = analyze_channel(test, info2.number, filter=filter2, contact=contact,
                                          speed_kmh=vc * 3.6)
                 k2 = second.pulse.kinematics
                 shift = vc - v2
                 second_kin = Kinematics(t=k2.t, a=k2.a, v=k2.v - shift, x=k2.x - shift * k2.t)
             else:
-                second = analyze_channel(test, info2.number, filter=filter, contact=contact,
+                second = analyze_channel(test, info2.number, filter=filter2, contact=contact,
                                          speed_kmh=v1 * 3.6)
-            if not getattr(model, "second_speed", False):
                 second_kin = second.pulse.kinematics
             k1, k2 = _common_grid(pulses[0], second_kin)
             pulses = [k1, k2]
-            prov.update({"channel2": info2.number, "channel2_name": info2.name})
+            prov.update({"channel2": info2.number, "channel2_name": info2.name,
+                         "filter2": second.pulse.filter})
         elif getattr(model, "second_speed", False) and speed2_kmh is not None:
             if not (speed2_kmh >= 0):
-                raise InputError(f"--speed2-kmh must be a speed >= 0 km/h, got {speed2_kmh!r}")
+                raise InputError(f"{spell('speed2_kmh')} must be a speed >= 0 km/h, got "
+                                 f"{speed2_kmh!r}")
             v2 = speed2_kmh / 3.6
-    elif channel2 is not None:
-        raise InputError(f"model {model.name!r} has one body: channel2 does not apply")
+    elif reading.channel2 is not None:
+        raise InputError(f"model {model.name!r} has one body: {spell('channel2')} does not apply")
+    warnings = check_channels(test, [(a, first) for a in used]
+                              + ([] if second is None else [(second.channel, second)]),
+                              window=default_window(model) if window is None else window)
     ends = _restraint_ends(model, pulses) if not free_line_ends else {}
     return {"pulses": pulses, "mass_kg": float(m1), "speed_mps": v1, "mass2_kg": m2,
-            "speed2_mps": v2, "fixed": ends, "provenance": prov,
+            "speed2_mps": v2, "fixed": ends, "provenance": prov, "warnings": warnings,
             "static_crush_m": None if veh is None or two else veh.max_static_crush_m}
 
 
@@ -388,30 +429,23 @@ def _pulse_spread(kins) -> dict[str, float]:
             "t_span_s": [float(kins[0].t[0]), float(kins[0].t[n - 1])]}
 
 
-def calibrate_prepared(test: Mapping[str, Any], model, *, fixed=None, window=None,
-                       **options) -> Fit:
+def calibrate_prepared(test: Mapping[str, Any] | Sequence[Mapping[str, Any]], model, *,
+                       options: CalibrationOptions | None = None, progress=None,
+                       **keywords: Any) -> Fit:
     """Calibrate ``model`` to a test read by :func:`prepare_fit` (or a list of them:
     one parameter set for several tests, see :func:`calibrate`).
 
-    ``options`` are the calibration keywords of :func:`calibrate`
-    (objective, optimizer, seed, settings, bounds, ...); ``fixed`` adds to
-    the test's fixed line ends.
+    ``options`` (:class:`~crashlpm.calibrate.request.CalibrationOptions`), or
+    its fields as keywords; ``fixed`` adds to each test's fixed line ends.
     """
-    if isinstance(test, (list, tuple)):
-        from .multi import calibrate_tests
+    from .multi import calibrate_tests
 
-        if window is None:
-            window = "contact-end" if getattr(model, "unloading", None) else DEFAULT_WINDOW
-        return calibrate_tests(list(test), model, fixed=fixed, window=window, **options)
-    fixed_all = dict(test["fixed"])
-    fixed_all.update(dict(fixed or {}))
-    if window is None:
-        window = "contact-end" if getattr(model, "unloading", None) else DEFAULT_WINDOW
-    return calibrate_pulses(
-        test["pulses"], model, mass_kg=test["mass_kg"], speed_mps=test["speed_mps"],
-        mass2_kg=test["mass2_kg"], speed2_mps=test["speed2_mps"], window=window,
-        fixed=fixed_all, provenance=test["provenance"],
-        static_crush_m=test.get("static_crush_m"), **options)
+    if options is None:
+        options = options_from_keywords(**keywords)
+    elif keywords:
+        raise InputError(f"give options or their keywords, not both: {', '.join(keywords)}")
+    tests = list(test) if isinstance(test, (list, tuple)) else [test]
+    return calibrate_tests(tests, model, progress=progress, **options.search_keywords())
 
 
 def _restraint_ends(model, pulses) -> dict[str, float]:
@@ -423,7 +457,7 @@ def _restraint_ends(model, pulses) -> dict[str, float]:
     end at Cm and v0.
     """
     out: dict[str, float] = {}
-    if len(pulses) < 2 or model.name != "occupant":
+    if len(pulses) < 2 or not callable(getattr(model, "slack_of", None)):  # no restraint
         return out
     slack = getattr(model, "slack_m", 0.0)
     rel_x = pulses[1].x - pulses[0].x - (slack if isinstance(slack, (int, float)) else 0.0)
@@ -442,7 +476,7 @@ def _file_mass2(test, model, info2=None) -> tuple[float | None, str]:
     """The second body's mass from the file and where it comes from: the
     occupant's (the embedded demo's metadata, or the dummy of the EV5 OCCUPANT
     record at the seat of ``info2``, see :mod:`crashlpm.io.atd`) or vehicle 2's."""
-    if model.second_mass and "occupant" in model.second_mass:
+    if callable(getattr(model, "slack_of", None)):  # a restrained occupant
         m = test.metadata.get("occupant_mass_kg")
         if m:
             return float(m), "file"

@@ -1,13 +1,10 @@
-"""Data-quality checks of the channels a ``fit`` uses, in one call.
+"""Data-quality checks of the channels of ``fit``'s options, before any fit runs.
 
-``fit`` calls :func:`check_fit_channels` before calibrating: it warns on
-stderr about every quality flag of the channels used (questionable,
-truncated, spike, saturated, gaps; see :mod:`crashlpm.io.quality`), and
-refuses (exit 2) a channel with samples without value inside the fit
-window, where the model would be fitted to values that were never
-measured. Gaps outside the window are bridged by straight lines for
-conditioning, with a warning. The warnings go into the fit file's
-``warnings`` (:func:`add_warnings`).
+The checks live below the command line (:mod:`crashlpm.calibrate.data_checks`,
+run by every fit: the API, ``crashlpm fit`` and a batch's), and a fit file's
+``warnings`` carry what they found. :func:`check_fit_channels` runs them on
+the command's options alone, for a tool that wants the warnings without a
+fit; :func:`add_warnings` merges warnings into a fit file's.
 """
 
 from __future__ import annotations
@@ -18,74 +15,45 @@ __all__ = ["check_fit_channels", "add_warnings"]
 
 
 def check_fit_channels(args, *, stream=None) -> list[str]:
-    """Warnings about the channels of a fit; raises InputError for a gap in
-    the fit window. ``args`` are the ``fit`` command's options."""
+    """Warnings about the channels of a fit's options (printed on ``stream``, default
+    stderr); raises InputError for a gap in the fit window. ``args`` are the ``fit``
+    command's options; a test or channel that cannot be read gives no warning (the
+    fit says what is wrong with it)."""
     from ..analysis import analyze_channel, channel_keys, pick_channel
-    from ..calibrate.defaults import DEFAULT_WINDOW
-    from ..calibrate.objectives import resolve_window
-    from ..errors import CrashLPMError, InputError
+    from ..calibrate.data_checks import check_channels
+    from ..calibrate.request import DEFAULT_WINDOW, TestReading, per_test_values
+    from ..errors import CrashLPMError
     from ..io import open_test
-    from ..io.quality import channel_quality
 
-    if (getattr(args, "time_unit", None) or "s") != "s":
-        raise InputError("fit: --time-unit ms does not reach the calibration; name the CSV's "
-                         "time column time_ms (its header then gives the unit) and leave "
-                         "--time-unit out")
     paths = args.path if isinstance(args.path, (list, tuple)) else [args.path]
+    n = len(paths)
+    try:
+        reading = TestReading(channel=args.channel, unit=args.unit, mass_kg=args.mass_kg,
+                              speed_mps=None, filter=getattr(args, "filter", "auto") or "auto")
+        readings = reading.per_test(n)
+        speeds = per_test_values(getattr(args, "speed_kmh", None), n, "speed_kmh")
+    except CrashLPMError:
+        return []
     warnings: list[str] = []
-    for i, path in enumerate(paths):
+    for path, one, v in zip(paths, readings, speeds):
         try:
-            test = open_test(path, unit=args.unit, mass_kg=_nth(args.mass_kg, i),
-                             speed_kmh=_nth(args.speed_kmh, i))
+            test = open_test(path, unit=one.unit, mass_kg=one.mass_kg, speed_kmh=v)
         except (CrashLPMError, ValueError, TypeError):
-            return warnings  # the fit itself says what is wrong with the input
-        for option, key in (("--channel", args.channel),
-                            ("--channel2", getattr(args, "channel2", None))):
-            if key is None and option == "--channel2":
+            return warnings
+        for second, key in ((False, one.channel), (True, getattr(args, "channel2", None))):
+            if second and key is None:
                 continue
             try:
-                if isinstance(key, (list, tuple)):  # one channel (or average) per test
-                    key = key[i] if len(key) == len(paths) else None
                 keys = [None] if key is None else channel_keys(str(key))
-                if len(paths) > 1 and len(keys) == len(paths) and "+" not in str(key):
-                    keys = [keys[i]]
-                infos = [pick_channel(test, k) for k in keys]
+                used = [(info, analyze_channel(test, info.number, filter=one.filter))
+                        for info in (pick_channel(test, k) for k in keys)]
             except (CrashLPMError, ValueError):
                 continue
-            for info in infos:
-                warnings += _check(test, info, args, analyze_channel, resolve_window,
-                                   DEFAULT_WINDOW, channel_quality)
+            warnings += check_channels(test, used,
+                                       window=getattr(args, "window", None) or DEFAULT_WINDOW)
     out = list(dict.fromkeys(warnings))
     for w in out:
         print(f"warning: {w}", file=stream or sys.stderr)
-    return out
-
-
-def _check(test, info, args, analyze_channel, resolve_window, default_window,
-           channel_quality) -> list[str]:
-    from ..errors import CrashLPMError, InputError
-
-    q = channel_quality(test, info)
-    if "unreadable" in q.flags:  # the fit fails with the reader's own error
-        return []
-    out = [f"{test.source}: channel {info.number} ({info.name}): {m}" for m in q.messages]
-    if not q.gaps_s:
-        return out
-    try:
-        res = analyze_channel(test, info.number, filter=args.filter)
-        lo, hi = resolve_window(getattr(args, "window", None) or default_window,
-                                t_end=float(res.pulse.t[-1]),
-                                tm=res.metrics.time_of_max_crush_s)
-        t0 = res.pulse.contact.time_s
-    except (CrashLPMError, ValueError):
-        lo, hi, t0 = 0.0, float("inf"), 0.0
-    inside = [(a, b) for a, b in q.gaps_s if b >= t0 + lo and a <= t0 + hi]
-    if inside:
-        a, b = inside[0]
-        raise InputError(
-            f"{test.source}: channel {info.number} ({info.name}) has samples without value "
-            f"at {a:.5g}..{b:.5g} s, inside the fit window {t0 + lo:.4g}..{t0 + hi:.4g} s; "
-            "choose another channel or a window (--window START:END) that avoids the gap")
     return out
 
 
@@ -94,10 +62,3 @@ def add_warnings(data: dict, warnings: list[str]) -> dict:
     if warnings:
         data["warnings"] = list(dict.fromkeys(list(data.get("warnings") or []) + warnings))
     return data
-
-
-def _nth(value, i: int):
-    """The ``i``-th of a per-test list of values (or the value)."""
-    if isinstance(value, (list, tuple)):
-        return value[i] if i < len(value) else (value[0] if value else None)
-    return value

@@ -40,10 +40,13 @@ def _poly(coefs) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..families import FAMILIES
+
     model, params, masses = resolve(args, modal=True)
-    if model.name != "double-smd":
+    if not FAMILIES[model.name].modal:
         where = "" if args.model else f"{args.params}: "  # the file's model
-        raise InputError(f"{where}modal analysis is defined for double-smd, not {model.name!r}")
+        modal = ", ".join(n for n, f in FAMILIES.items() if f.modal)
+        raise InputError(f"{where}modal analysis is defined for {modal}, not {model.name!r}")
     ss = model.state_space(params, mass_kg=masses["mass_kg"], mass2_kg=masses["mass2_kg"])
     out = ss.to_dict()
     if args.json:

@@ -36,9 +36,10 @@ __all__ = ["add_parser", "run", "load_parameters", "add_run_options"]
 
 def add_run_options(p: argparse.ArgumentParser, *, modal: bool = False) -> None:
     """``--model``, ``--params`` and the masses, shared with ``modal``."""
+    from ..families import model_help
+
     p.add_argument("--model", metavar="NAME",
-                   help="kelvin-linear, kelvin-cubic, kelvin-piecewise, occupant, two-vehicle, "
-                   "double-smd (default: the fit file's)")
+                   help=f"{model_help(modal=modal)} (default: the fit file's)")
     add_fit_argument(p, what="{name: value} in SI units, or a fit file")
     p.add_argument("--mass-kg", type=positive_float, metavar="M",
                    help="mass of the (first) vehicle, kg; double-smd: chassis M1")
@@ -52,8 +53,15 @@ def add_run_options(p: argparse.ArgumentParser, *, modal: bool = False) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
-def resolve(args: argparse.Namespace, *, modal: bool = False):
-    """``(model, params, masses)`` from the options and the parameter file."""
+#: ``simulate``'s and ``modal``'s spelling of the run's keywords, for the messages of
+#: :meth:`crashlpm.calibrate.Fit.simulation_settings`
+RUN_OPTIONS = {"mass_kg": "--mass-kg", "mass2_kg": "--mass2-kg", "speed_kmh": "--speed-kmh",
+               "speed_mps": "--speed-kmh", "speed2_kmh": "--speed2-kmh",
+               "speed2_mps": "--speed2-kmh"}
+
+
+def _model_and_file(args: argparse.Namespace):
+    """``(model, params, file)``: the model of the options and the parameter file."""
     from ..models import model_for_parameters
 
     args.params = fit_path(args)
@@ -80,40 +88,43 @@ def resolve(args: argparse.Namespace, *, modal: bool = False):
             raise
         raise InputError(f"{args.params}: {exc}") from None  # the file's model
     model.vector(params, source=args.params)
-    m1 = args.mass_kg if args.mass_kg is not None else _number(fit, "mass_kg", args.params, mass=True)
+    return model, params, fit
+
+
+def resolve(args: argparse.Namespace, *, modal: bool = False):
+    """``(model, params, run)``: the model, its parameters and the masses and speeds of
+    the run (:meth:`~crashlpm.calibrate.Fit.simulation_settings` of :func:`as_fit`)."""
+    fit, run = as_fit(args, modal=modal)
+    return fit.get_model(), dict(fit.parameters), run
+
+
+def _first_body(args, raw, model, *, modal: bool) -> tuple[float, float | None]:
+    """The first body's mass and speed: the options', else the file's (named when missing)."""
+    m1 = args.mass_kg if args.mass_kg is not None else _number(raw, "mass_kg", args.params,
+                                                               mass=True)
     if m1 is None:
         raise InputError(f"give the mass with --mass-kg (the parameter file {args.params} "
                          "has no mass_kg)")
-    m2 = args.mass2_kg if args.mass2_kg is not None else _number(fit, "mass2_kg", args.params, mass=True)
-    masses = {"mass_kg": m1}
-    if m2 is not None and model.second_mass is not None:
-        masses["mass2_kg"] = m2
-    elif model.second_mass is not None:
+    if model.second_mass is not None and args.mass2_kg is None \
+            and _number(raw, "mass2_kg", args.params, mass=True) is None:
         raise InputError(f"model {model.name!r} needs --mass2-kg ({model.second_mass}); "
                          f"the parameter file {args.params} has no mass2_kg")
-    elif args.mass2_kg is not None:
-        raise InputError(f"model {model.name!r} has one mass: --mass2-kg does not apply")
     if modal:
-        return model, params, masses
+        return m1, None
     speeds = args.speeds_kmh or []
     if len(speeds) > 1:
         raise InputError(f"simulate runs one speed, got {len(speeds)} "
                          "(crashlpm predict runs several)")
-    v = speeds[0] if speeds else _number(fit, "speed_kmh", args.params)
+    v = speeds[0] if speeds else _number(raw, "speed_kmh", args.params)
     if v is None:
         raise InputError("give the impact speed with --speed-kmh "
                          f"(the parameter file {args.params} has no speed_kmh)")
-    masses["speed_mps"] = v / 3.6
-    v2 = args.speed2_kmh if args.speed2_kmh is not None else fit.get("speed2_kmh")
+    v2 = raw.get("speed2_kmh")
     if v2 is not None and (isinstance(v2, bool) or not isinstance(v2, (int, float))
                            or not math.isfinite(v2)):
         raise FormatError(f"\"speed2_kmh\" must be a finite number, got {v2!r}",
                           path=args.params)
-    if v2 is not None:
-        if not model.second_speed:
-            raise InputError(f"model {model.name!r}: --speed2-kmh does not apply")
-        masses["speed2_mps"] = float(v2) / 3.6
-    return model, params, masses
+    return m1, v
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -134,24 +145,40 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def as_fit(args: argparse.Namespace):
+def as_fit(args: argparse.Namespace, *, modal: bool = False):
     """``(fit, run)``: the :class:`~crashlpm.calibrate.Fit` of the options and the
-    parameter file, and the masses and speeds of the run (from :func:`resolve`)."""
+    parameter file, and the masses and speeds of the run: the options' over the
+    fit's (:meth:`~crashlpm.calibrate.Fit.simulation_settings`, the rule of
+    ``predict`` and ``Fit.simulate`` too)."""
     from ..calibrate import Fit, load_fit
+    from ..spelling import spelled_as
 
-    model, params, run = resolve(args)
-    _params, raw = load_parameters(args.params)
+    model, params, raw = _model_and_file(args)
+    m1, v = _first_body(args, raw, model, modal=modal)
     shaped = any(getattr(args, k, None) is not None
                  for k in ("breakpoints", "unloading", "barrier_contact")) or args.option
-    if raw and all(raw.get(k) is not None for k in ("model", "mass_kg", "speed_kmh")) \
-            and not shaped and model.name == raw["model"]:
-        return load_fit(raw, source=args.params), run
-    built = {"model": model.name, "model_options": model.options(), "parameters": params,
-             "mass_kg": run["mass_kg"], "speed_kmh": run["speed_mps"] * 3.6}
-    for key in ("dt_s", "metrics_model", "scheme"):
-        if raw.get(key) is not None:
-            built[key] = raw[key]
-    return Fit.from_dict(built, source=args.params), run
+    with spelled_as(RUN_OPTIONS):
+        if raw and all(raw.get(k) is not None for k in ("model", "mass_kg", "speed_kmh")) \
+                and not shaped and model.name == raw["model"]:
+            fit = load_fit(raw, source=args.params)
+        else:
+            built = {"model": model.name, "model_options": model.options(),
+                     "parameters": params, "mass_kg": m1,
+                     "speed_kmh": raw.get("speed_kmh") if v is None else v}
+            if built["speed_kmh"] is None:  # modal: no run, a speed the fit file needs
+                built["speed_kmh"] = 1.0
+            for key in ("dt_s", "metrics_model", "scheme", "mass2_kg", "speed2_kmh"):
+                if raw.get(key) is not None and (key not in ("mass2_kg", "speed2_kmh")
+                                                 or model.second_mass is not None):
+                    built[key] = raw[key]
+            fit = Fit.from_dict(built, source=args.params)
+        run = fit.simulation_settings(
+            mass_kg=m1, speed_kmh=None if modal else v, mass2_kg=args.mass2_kg,
+            speed2_kmh=None if modal else getattr(args, "speed2_kmh", None))
+    if modal:
+        run.pop("speed_mps", None)
+        run.pop("speed2_mps", None)
+    return fit, run
 
 
 def run(args: argparse.Namespace) -> int:

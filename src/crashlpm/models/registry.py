@@ -1,5 +1,10 @@
 """Model registry: one name per model family, options as keywords.
 
+The families are declared in :mod:`crashlpm.families` (name, options, help
+line, how to read parameter names, whether a model meets a barrier); the
+registry builds their models and asks them. Their fit defaults are
+:data:`FIT_DEFAULTS` below.
+
 >>> from crashlpm.models import get_model
 >>> get_model("kelvin-piecewise", breakpoints=2).parameter_names[:4]
 ('k1', 'k2', 'k3', 'k4')
@@ -11,15 +16,12 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from ..errors import InputError
+from ..families import FAMILIES, Family, model_help
 from .base import Model
-from .bodyengine import BodyEngineModel
-from .doublesmd import DoubleSMDModel
-from .front import FrontStructureModel
 from .kelvin import KelvinModel
-from .occupant import OccupantModel
-from .twovehicle import TwoVehicleModel
 
-__all__ = ["MODELS", "get_model", "model_from_dict", "model_for_parameters", "MODEL_OPTIONS"]
+__all__ = ["MODELS", "FAMILIES", "Family", "family_of", "get_model", "model_from_dict",
+           "model_for_parameters", "MODEL_OPTIONS", "model_help"]
 
 
 def _kelvin(kind: str) -> Callable[..., Model]:
@@ -30,30 +32,107 @@ def _kelvin(kind: str) -> Callable[..., Model]:
     return make
 
 
+def _count(names, prefix: str) -> int:
+    return sum(1 for n in names if n.startswith(prefix) and n[len(prefix):].isdigit())
+
+
+def _rate_of(names) -> str | None:
+    """The front structure's rate law implied by its parameter names."""
+    if "rate_c" in names:
+        return "cowper-symonds+viscous" if "c" in names else "cowper-symonds"
+    return "viscous" if "c" in names else None
+
+
+def read_kelvin(names) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if "ku_ratio" in names:
+        out["unloading"] = "plastic"
+    return out
+
+
+def read_kelvin_piecewise(names) -> dict[str, Any]:
+    out = read_kelvin(names)
+    if _count(names, "k") >= 2:
+        out["breakpoints"] = _count(names, "k") - 2
+    return out
+
+
+def read_front(names) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if _count(names, "f") >= 2:
+        out["segments"] = _count(names, "f") - 1
+    if names:
+        out["rate"] = _rate_of(names)
+        if "ku_shape" in names:
+            out["unloading_curve"] = "bilinear"
+    return out
+
+
+def read_occupant(names) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if _count(names, "f") >= 2:
+        out["variant"] = "front"
+        out["segments"] = _count(names, "f") - 1
+        out["rate"] = _rate_of(names)
+    elif "kn" in names or "rk" in names:
+        out["variant"] = "cubic"
+    elif _count(names, "k") >= 2:
+        out["variant"] = "piecewise"
+        out["breakpoints"] = _count(names, "k") - 2
+    if names and out.get("variant") != "front":
+        out["unloading"] = "plastic" if "ku_ratio" in names else None
+    if "delta" in names:
+        out["slack_m"] = "fit"
+    return out
+
+
+def read_double_smd(names) -> dict[str, Any]:
+    return {"unloading": "plastic" if "ku_ratio" in names else None} if names else {}
+
+
+def read_two_vehicle(names) -> dict[str, Any]:
+    if _count(names, "bk") >= 2:
+        return {"variant": "piecewise", "breakpoints": _count(names, "bk") - 2}
+    if "bkn" in names:
+        return {"variant": "cubic"}
+    if "bk" in names:
+        return {"variant": "linear"}
+    return {}
+
+
+def read_body_engine(names) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if _count(names, "k") >= 2:
+        out["breakpoints"] = _count(names, "k") - 2
+    elif "kn" in names:
+        out["variant"] = "cubic"
+    elif "k" in names:
+        out["variant"] = "linear"
+    if "ef" in names:
+        out["engine_fraction"] = None
+    if names:
+        out["unloading"] = "plastic" if "ku" in names else None
+    return out
+
+
+kelvin_linear = _kelvin("linear")
+kelvin_cubic = _kelvin("cubic")
+kelvin_piecewise = _kelvin("piecewise")
+
+
+def family_of(model: Model | str) -> Family:
+    """The :class:`~crashlpm.families.Family` of a model or a model name."""
+    name = model if isinstance(model, str) else model.name
+    if name not in FAMILIES:
+        raise InputError(f"unknown model {name!r} (expected one of: {', '.join(FAMILIES)})")
+    return FAMILIES[name]
+
+
 #: name -> factory(**options)
-MODELS: dict[str, Callable[..., Model]] = {
-    "kelvin-linear": _kelvin("linear"),
-    "kelvin-cubic": _kelvin("cubic"),
-    "kelvin-piecewise": _kelvin("piecewise"),
-    "front-structure": FrontStructureModel,
-    "occupant": OccupantModel,
-    "two-vehicle": TwoVehicleModel,
-    "double-smd": DoubleSMDModel,
-    "body-engine": BodyEngineModel,
-}
+MODELS: dict[str, Callable[..., Model]] = {n: f.load("make") for n, f in FAMILIES.items()}
 
 #: name -> accepted options (keyword-only, unknown ones are an error)
-MODEL_OPTIONS: dict[str, tuple[str, ...]] = {
-    "kelvin-linear": ("contact", "unloading"),
-    "kelvin-cubic": ("contact", "unloading"),
-    "kelvin-piecewise": ("breakpoints", "contact", "unloading"),
-    "front-structure": ("segments", "rate", "contact", "unloading_curve"),
-    "occupant": ("variant", "breakpoints", "slack_m", "slack_rule", "contact", "unloading",
-                 "segments", "rate"),
-    "two-vehicle": ("variant", "breakpoints", "contact"),
-    "double-smd": ("contact", "unloading"),
-    "body-engine": ("variant", "breakpoints", "engine_fraction", "contact", "unloading"),
-}
+MODEL_OPTIONS: dict[str, tuple[str, ...]] = {n: f.options for n, f in FAMILIES.items()}
 
 
 def get_model(name: str, **options: Any) -> Model:
@@ -94,10 +173,6 @@ FIT_DEFAULTS: dict[str, dict[str, Any]] = {
 FIT_DEFAULTS_SEVERAL_TESTS: dict[str, dict[str, Any]] = {
     "front-structure": {"rate": "cowper-symonds+viscous"},
 }
-_SHAPING = ("variant", "unloading", "breakpoints", "segments", "rate")
-#: models whose fit defaults are independent of each other: an option given
-#: replaces its own default only
-_PER_OPTION = ("front-structure",)
 
 
 def fit_default_options(name: str, options: Mapping[str, Any], *,
@@ -106,80 +181,22 @@ def fit_default_options(name: str, options: Mapping[str, Any], *,
     of two or more :data:`FIT_DEFAULTS_SEVERAL_TESTS`) that ``options`` leave open.
 
     For most models any shaping option replaces all of them; for the front
-    structure each option replaces its own default only."""
+    structure each option replaces its own default only (its family says which)."""
+    fam = family_of(name)
     defaults = dict(FIT_DEFAULTS.get(name, {}))
     if int(tests) > 1:
         defaults.update(FIT_DEFAULTS_SEVERAL_TESTS.get(name, {}))
-    if name in _PER_OPTION:
+    if fam.per_option_defaults:
         return {k: v for k, v in defaults.items() if k not in options}
-    if any(k in options for k in _SHAPING):
+    if any(k in options for k in fam.shaping):
         return {}
     return defaults
 
 
-def _count(names, prefix: str) -> int:
-    return sum(1 for n in names if n.startswith(prefix) and n[len(prefix):].isdigit())
-
-
-def _rate_of(names) -> str | None:
-    """The front structure's rate law implied by its parameter names."""
-    if "rate_c" in names:
-        return "cowper-symonds+viscous" if "c" in names else "cowper-symonds"
-    return "viscous" if "c" in names else None
-
-
 def infer_options(name: str, names) -> dict[str, Any]:
-    """Options implied by a set of parameter names (breakpoints, variant, unloading)."""
-    names = set(names)
-    out: dict[str, Any] = {}
-    if name.startswith("kelvin-"):
-        if "ku_ratio" in names:
-            out["unloading"] = "plastic"
-        if name == "kelvin-piecewise" and _count(names, "k") >= 2:
-            out["breakpoints"] = _count(names, "k") - 2
-    elif name == "front-structure":
-        if _count(names, "f") >= 2:
-            out["segments"] = _count(names, "f") - 1
-        if names:
-            out["rate"] = _rate_of(names)
-            if "ku_shape" in names:
-                out["unloading_curve"] = "bilinear"
-    elif name == "occupant":
-        if _count(names, "f") >= 2:
-            out["variant"] = "front"
-            out["segments"] = _count(names, "f") - 1
-            out["rate"] = _rate_of(names)
-        elif "kn" in names or "rk" in names:
-            out["variant"] = "cubic"
-        elif _count(names, "k") >= 2:
-            out["variant"] = "piecewise"
-            out["breakpoints"] = _count(names, "k") - 2
-        if names and out.get("variant") != "front":
-            out["unloading"] = "plastic" if "ku_ratio" in names else None
-        if "delta" in names:
-            out["slack_m"] = "fit"
-    elif name == "double-smd" and names:
-        out["unloading"] = "plastic" if "ku_ratio" in names else None
-    elif name == "two-vehicle":
-        if _count(names, "bk") >= 2:
-            out["variant"] = "piecewise"
-            out["breakpoints"] = _count(names, "bk") - 2
-        elif "bkn" in names:
-            out["variant"] = "cubic"
-        elif "bk" in names:
-            out["variant"] = "linear"
-    elif name == "body-engine":
-        if _count(names, "k") >= 2:
-            out["breakpoints"] = _count(names, "k") - 2
-        elif "kn" in names:
-            out["variant"] = "cubic"
-        elif "k" in names:
-            out["variant"] = "linear"
-        if "ef" in names:
-            out["engine_fraction"] = None
-        if names:
-            out["unloading"] = "plastic" if "ku" in names else None
-    return out
+    """Options implied by a set of parameter names (breakpoints, variant, unloading):
+    the family's own reading (:attr:`Family.read_names`)."""
+    return family_of(name).load("read_names")(set(names)) if name in FAMILIES else {}
 
 
 def model_for_parameters(name: str, params: Mapping[str, Any],
