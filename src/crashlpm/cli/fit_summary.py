@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import math
 
+from ..metricspec import FIT_SUMMARY_KEYS, heading
 from .common import format_table
 
 __all__ = ["print_summary", "SUMMARY_KEYS"]
 
-#: the metrics of the summary's tables, with their labels
-SUMMARY_KEYS = (("max_crush_m", "Cm (m)"), ("time_of_max_crush_s", "tm (s)"),
-                ("rebound_velocity_mps", "rebound (m/s)"), ("peak_accel_g", "peak (g)"),
-                ("asi", "ASI"), ("permanent_crush_m", "permanent set (m)"))
+#: the metrics of the summary's tables, with their headings: the fit summary's of
+#: the metric declarations, and the permanent set against the measured static crush
+SUMMARY_KEYS = tuple((k, heading(k)) for k in (*FIT_SUMMARY_KEYS, "permanent_crush_m"))
 
 #: occupant rows of the summary (keys of :func:`crashlpm.metrics.occupant_restraint_metrics`)
 _OCCUPANT_ROWS = (("chest_peak_g", "chest peak (g)"), ("chest_clip3ms_g", "chest 3 ms (g)"),
