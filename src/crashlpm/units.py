@@ -98,7 +98,3 @@ def si_unit(unit: str) -> tuple[str, float, str]:
     """``(SI unit, factor, quantity)`` for a unit spelling, or raise KeyError."""
     return _UNITS[_key(unit)]
 
-
-def known_unit(unit: str) -> bool:
-    """Whether ``unit`` is a spelling crashlpm converts."""
-    return _key(unit) in _UNITS
