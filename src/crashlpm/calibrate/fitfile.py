@@ -307,8 +307,8 @@ def run_settings(model, *, mass_kg: float, speed_mps: float, mass2_kg: float | N
     out["mass2_kg"] = float(mass2_kg)
     if not model.second_speed:
         if speed2_mps is not None:
-            raise InputError(f"model {model.name!r}: a second speed, {spell('speed2_kmh')}, "
-                             "does not apply (both bodies start at the impact speed)")
+            raise InputError(f"model {model.name!r}: {spell('speed2_kmh')} does not apply "
+                             "(no second speed: both bodies start at the impact speed)")
         return out
     out["speed2_mps"] = 0.0 if speed2_mps is None else float(speed2_mps)
     return out

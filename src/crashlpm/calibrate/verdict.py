@@ -14,14 +14,17 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from ..metricspec import FIT_SUMMARY_KEYS, metric
+
 __all__ = ["MISS_TOLERANCE", "FLOORS", "missed_metrics"]
 
 #: relative tolerance of a metric: the "good" limit of the fit's quality scale
 MISS_TOLERANCE = 0.10
-#: what a difference must exceed besides the relative tolerance: a metric's
-#: resolution on a 10 kHz record filtered at CFC 60 (5 mm of crush, 2 ms, 0.2 m/s, 1 g)
-FLOORS = {"max_crush_m": 0.005, "time_of_max_crush_s": 0.002,
-          "rebound_velocity_mps": 0.2, "peak_accel_g": 1.0, "permanent_crush_m": 0.01}
+#: what a difference must exceed besides the relative tolerance, by unit: a metric's
+#: resolution on a 10 kHz record filtered at CFC 60 (5 mm, 2 ms, 0.2 m/s, 1 g, 0.05 ASI)
+_UNIT_FLOORS = {"m": 0.005, "s": 0.002, "m/s": 0.2, "g": 1.0, "-": 0.05}
+#: the metrics checked (those of a fit's summary and the permanent set) -> their floor
+FLOORS = {k: _UNIT_FLOORS[metric(k).unit] for k in (*FIT_SUMMARY_KEYS, "permanent_crush_m")}
 
 
 def missed_metrics(test: Mapping[str, Any], model: Mapping[str, Any] | None, *,
