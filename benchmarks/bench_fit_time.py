@@ -130,7 +130,7 @@ def main(argv=None) -> int:
 
     cpu = pin()
     t_import, c_import = time.perf_counter(), time.process_time()
-    import crashlpm.calibrate.session  # noqa: F401
+    from crashlpm.calibrate import session  # noqa: F401
     import_s = {"wall_s": time.perf_counter() - t_import,
                 "cpu_s": time.process_time() - c_import}
     todo = cases()

@@ -33,7 +33,7 @@ def v07292() -> Path:
 def quick_demo_fit(monkeypatch):
     """The demo's calibrations made cheap, the pipeline unchanged: three DE generations
     and no extra ensemble seed (the profile members stay, so the bands are there)."""
-    import crashlpm.calibrate.session as session
+    from crashlpm.calibrate import session
 
     real = session.calibrate
 

@@ -19,12 +19,12 @@ def _python_blocks(path: Path) -> list[str]:
 @pytest.fixture
 def short_search(monkeypatch):
     """The examples' calibrations with a short search (the pipeline is unchanged)."""
-    real = crashlpm.calibrate.calibrate
+    real = crashlpm.calibrate
 
     def quick(*a, **k):
         return real(*a, **dict(k, settings={"max_generations": 15}))
 
-    monkeypatch.setattr(crashlpm.calibrate, "calibrate", quick)
+    monkeypatch.setattr(crashlpm, "calibrate", quick)
 
 
 @pytest.mark.parametrize("doc", ["README.md", "docs/api.md"])

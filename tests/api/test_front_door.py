@@ -56,13 +56,89 @@ def test_import_crashlpm_loads_no_model_or_optimizer():
                                      "load_fit", "Fit"}
 
 
-def test_the_package_and_the_function_are_one_name():
-    import crashlpm.calibrate.fit  # the subpackage is now an attribute of crashlpm
-    from crashlpm.calibrate import calibrate, fit_test
-    from crashlpm.calibrate.session import calibrate as front
+def test_the_front_doors_are_plain_functions_with_their_signatures():
+    """``crashlpm.calibrate`` and ``crashlpm.predict`` are functions (no module whose
+    class was swapped), with real signatures and docstrings, whatever was imported."""
+    import inspect
+    import types
 
-    assert calibrate is front and callable(crashlpm.calibrate)
-    assert crashlpm.calibrate.Fit is crashlpm.Fit and fit_test is not None
+    import crashlpm.calibrate.fit  # a submodule import leaves them as they are
+    from crashlpm.calibrate import calibrate
+    from crashlpm.calibrate.session import calibrate as via_session
+    from crashlpm.predict import predict
+
+    assert isinstance(crashlpm.calibrate, types.FunctionType)
+    assert isinstance(crashlpm.predict, types.FunctionType)
+    assert crashlpm.calibrate is calibrate is via_session and crashlpm.predict is predict
+    sig = inspect.signature(crashlpm.calibrate)
+    assert list(sig.parameters)[:2] == ["test", "model"]
+    assert sig.parameters["model"].default == "front-structure"
+    assert sig.parameters["optimizer"].default == "de+lsq"
+    assert sig.parameters["filter"].default == "auto"
+    assert all(p.kind is p.KEYWORD_ONLY for p in list(sig.parameters.values())[2:])
+    assert not any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values())
+    assert {"channel", "mass_kg", "speed_kmh", "window", "bounds", "ensemble"} <= set(
+        sig.parameters)
+    assert "Parameters\n    ----------" in crashlpm.calibrate.__doc__
+    assert "speeds_kmh" in inspect.signature(crashlpm.predict).parameters
+    assert "Returns\n    -------" in crashlpm.predict.__doc__
+
+
+def test_the_api_keywords_are_the_request_fields():
+    """Every field of the request is a keyword of crashlpm.calibrate (speeds in km/h
+    and m/s both), and every keyword but the model's and the progress is a field."""
+    import inspect
+
+    from crashlpm.calibrate.request import request_spellings
+
+    params = set(inspect.signature(crashlpm.calibrate).parameters)
+    apis = {api for _cls, api, _s in request_spellings().values()}
+    assert apis <= params
+    assert params - apis == {"test", "model", "model_options", "speed_mps", "speed2_mps",
+                             "progress"}
+
+
+@pytest.mark.parametrize(("name", "get"), [
+    ("fit_test", lambda: __import__("crashlpm.calibrate", fromlist=["x"]).fit_test),
+    ("CalibrationResult",
+     lambda: __import__("crashlpm.calibrate", fromlist=["x"]).CalibrationResult),
+    ("FitInput", lambda: __import__("crashlpm.predict", fromlist=["x"]).FitInput),
+])
+def test_former_names_warn_naming_the_release_that_removes_them(name, get):
+    with pytest.warns(FutureWarning, match=rf"{name} is removed in crashlpm 0\.3"):
+        assert get() is not None
+
+
+def test_former_modules_warn_and_crashlpm_uses_none_of_them():
+    import importlib
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    for mod in ("crashlpm.predict.rules", "crashlpm.predict.fitfile"):
+        sys.modules.pop(mod, None)
+        with pytest.warns(FutureWarning, match="removed in crashlpm 0.3"):
+            importlib.import_module(mod)
+    src = Path(crashlpm.__file__).parent
+    former = {"from ..predict.rules", "from ..predict.fitfile", "import fit_test",
+              "fit_test(", "CalibrationResult", "FitInput"}
+    defining = {"calibrate/__init__.py", "calibrate/session.py", "calibrate/result.py",
+                "predict/__init__.py", "predict/fitfile.py", "predict/rules.py"}
+    users = []
+    for p in src.rglob("*.py"):
+        rel = p.relative_to(src).as_posix()
+        text = p.read_text(encoding="utf-8")
+        found = {o for o in former if o in text}
+        if p.parent.name == "predict":
+            found |= {o for o in ("from .rules import", "from .fitfile import") if o in text}
+        if found and rel not in defining:
+            users.append((rel, sorted(found)))
+    assert users == []
+    # a fresh interpreter runs a prediction with warnings as errors
+    code = ("import warnings; warnings.simplefilter('error', FutureWarning); import crashlpm; "
+            "crashlpm.predict({'model': 'kelvin-linear', 'parameters': {'k': 1e6, 'c': 0.0}, "
+            "'mass_kg': 1500.0, 'speed_kmh': 56.0}, speeds_kmh=[40], band=False)")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
 
 
 def test_several_tests_give_one_fit_with_an_entry_per_test():

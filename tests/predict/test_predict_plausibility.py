@@ -52,7 +52,7 @@ def test_a_physical_sweep_is_plausible_and_a_row_flagged_otherwise_is_marked():
 
 @pytest.mark.parametrize("v2_kmh", [0.0, 20.0])
 def test_the_closing_speed_of_two_vehicles_adds_the_targets_speed(v2_kmh, monkeypatch):
-    import crashlpm.predict.sweep as sweep
+    from crashlpm.predict import sweep
 
     seen = []
     real = sweep.plausibility_warnings

@@ -45,7 +45,7 @@ from hostile_tally import record
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import crashlpm.calibrate.session as session
+from crashlpm.calibrate import session
 from crashlpm.errors import FormatError
 from crashlpm.io import open_test
 

@@ -82,7 +82,26 @@ def patch(monkeypatch, place: Path, spec) -> None:
             pytest.skip("the fsync cases name the synced file by /proc/self/fd")
         monkeypatch.setattr(os, "fsync", on_sync(place, after=spec[1]))
     else:
-        monkeypatch.setattr(spec, interrupt)
+        setattr_dotted(monkeypatch, spec, interrupt)
+
+
+def setattr_dotted(monkeypatch, dotted: str, value) -> None:
+    """``monkeypatch.setattr`` of a dotted name, the module imported by its own name
+    (``crashlpm.predict`` is a function, so the name cannot be walked attribute by
+    attribute from ``crashlpm``)."""
+    import importlib
+
+    parts = dotted.split(".")
+    for i in range(len(parts) - 1, 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        for name in parts[i:-1]:
+            obj = getattr(obj, name)
+        monkeypatch.setattr(obj, parts[-1], value)
+        return
+    raise ImportError(dotted)
 
 
 def tmp_files(folder: Path) -> list[str]:
@@ -148,7 +167,7 @@ def test_fit_interrupted_after_writing_keeps_the_new_fit_and_says_so(tmp_path, c
                                                                       monkeypatch):
     out = tmp_path / "FIT.json"
     out.write_bytes(OLD)
-    monkeypatch.setattr("crashlpm.cli.fit.format_table", interrupt)  # printing the summary
+    monkeypatch.setattr("crashlpm.cli.fit_summary.format_table", interrupt)  # the summary
     rc, err = run(capsys, "fit", "embedded:demo", *FIT_ARGS, "--out", out)
     *warnings, last = err.strip().splitlines()
     assert rc == 130 and last == (f"crashlpm fit: interrupted; {out} was written "
@@ -237,7 +256,7 @@ def test_demo_interrupted_leaves_the_previous_folder_as_it_was(tmp_path, capsys,
 def test_demo_interrupted_into_a_new_folder_leaves_no_folder(tmp_path, capsys, monkeypatch,
                                                              fast_fit):
     out = tmp_path / "new" / "demo"
-    monkeypatch.setattr("crashlpm.predict.table.csv_text", interrupt)
+    setattr_dotted(monkeypatch, "crashlpm.predict.table.csv_text", interrupt)
     rc, err = run(capsys, "demo", "--out", out)
     check(rc, err, "demo", "nothing was written", {out: None}, tmp_path)
     assert not (tmp_path / "new").exists()   # the folders it made for its files are gone
@@ -255,7 +274,7 @@ def test_a_bad_input_error_mid_way_leaves_nothing_half_written(tmp_path, capsys,
     def bad(*_a, **_k):
         raise InputError("bad table")
 
-    monkeypatch.setattr("crashlpm.predict.table.csv_text", bad)
+    setattr_dotted(monkeypatch, "crashlpm.predict.table.csv_text", bad)
     rc, err = run(capsys, "demo", "--out", out)
     assert rc == 2 and "bad table" in err
     assert (out / "fit.json").read_bytes() == OLD and sorted(os.listdir(out)) == ["fit.json"]

@@ -2,9 +2,9 @@
 
 Modelled on scipy.optimize (one front door, one result object) and pymoo
 (problem, algorithm and termination apart; costs of whole populations).
-The front door is :func:`calibrate` (a test in, a :class:`Fit` out); the
-package itself may be called as that function, so ``crashlpm.calibrate(...)``
-is the same as ``crashlpm.calibrate.calibrate(...)``.
+The front door is :func:`calibrate` (a test in, a :class:`Fit` out), which
+``import crashlpm`` makes ``crashlpm.calibrate``; the request it builds is
+declared in :mod:`crashlpm.calibrate.request`.
 
 The names below are imported from their modules when first used, so that
 ``crashlpm --help`` (which shows the defaults) does not load scipy, the
@@ -13,8 +13,8 @@ models and the optimizer libraries.
 
 from __future__ import annotations
 
-import sys
-import types
+import importlib
+import warnings
 
 from .._lazy import lazy_names
 from .defaults import DEFAULT_MODEL, DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW
@@ -22,10 +22,11 @@ from .defaults import DEFAULT_MODEL, DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAU
 __all__ = [
     "calibrate",
     "calibrate_pulses",
-    "fit_test",
+    "is_usable",
     "Fit",
     "load_fit",
-    "CalibrationResult",
+    "TestReading",
+    "CalibrationOptions",
     "DEFAULT_OBJECTIVE",
     "DEFAULT_OPTIMIZER",
     "DEFAULT_WINDOW",
@@ -46,12 +47,13 @@ __all__ = [
 ]
 
 _LAZY = {
-    "calibrate": "session",
-    "fit_test": "session",
+    "calibrate": "front",
     "calibrate_pulses": "fit",
+    "is_usable": "fit",
     "Fit": "result",
     "load_fit": "result",
-    "CalibrationResult": "result",
+    "TestReading": "request",
+    "CalibrationOptions": "request",
     "DEFAULTS": "optimizers",
     "LOCAL": "optimizers",
     "OPTIMIZERS": "optimizers",
@@ -67,17 +69,19 @@ _LAZY = {
     "default_bounds": "space",
 }
 
+#: former names: (module, name, what to use instead); removed in crashlpm 0.3
+_FORMER = {
+    "fit_test": ("session", "fit_test", "crashlpm.calibrate"),
+    "CalibrationResult": ("result", "Fit", "crashlpm.Fit"),
+}
 
-__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
-
-
-class _CallablePackage(types.ModuleType):
-    """The package, callable as its front door: ``crashlpm.calibrate`` is both this
-    package and, called, :func:`crashlpm.calibrate.session.calibrate` (Python makes a
-    package's submodule an attribute of its parent, so one name must be both)."""
-
-    def __call__(self, *args, **kwargs):
-        return self.calibrate(*args, **kwargs)
+_lazy_getattr, __dir__ = lazy_names(__name__, _LAZY, globals())
 
 
-sys.modules[__name__].__class__ = _CallablePackage
+def __getattr__(name: str):
+    if name in _FORMER:
+        module, attr, instead = _FORMER[name]
+        warnings.warn(f"crashlpm.calibrate.{name} is {instead}; the name {name} is removed "
+                      "in crashlpm 0.3", FutureWarning, stacklevel=2)
+        return getattr(importlib.import_module(f"{__name__}.{module}"), attr)
+    return _lazy_getattr(name)

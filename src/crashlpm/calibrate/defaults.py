@@ -8,3 +8,6 @@ DEFAULT_OPTIMIZER = "de+lsq"
 DEFAULT_MODEL = "front-structure"
 DEFAULT_OBJECTIVE = "nsse"
 DEFAULT_WINDOW = "contact-tm"
+#: the filter of a fit's test channels: each channel's SAE J211-1 class (CFC 60 for
+#: vehicle structure, 180 for a chest, 600 for an engine block, 1000 for a head)
+DEFAULT_FILTER = "auto"

@@ -119,6 +119,7 @@ def calibrate_pulses(
     provenance: Mapping[str, Any] | None = None,
     static_crush_m: float | None = None,
     ensemble: bool | Mapping[str, Any] = True,
+    warnings: Sequence[str] = (),
 ) -> Fit:
     """Calibrate ``model`` to a test's conditioned kinematics.
 
@@ -173,6 +174,9 @@ def calibrate_pulses(
         mapping gives :func:`crashlpm.calibrate.ensemble.build_ensemble`'s
         options, ``False`` none). Several tests:
         :func:`crashlpm.calibrate.multi.calibrate_tests`.
+    warnings : sequence of str
+        What the checks of the test's channels found
+        (:mod:`crashlpm.calibrate.data_checks`): the fit's warnings begin with them.
 
     Returns
     -------
@@ -189,7 +193,7 @@ def calibrate_pulses(
     ks = [pulses] if isinstance(pulses, Kinematics) else list(pulses)
     test = TestPulses(pulses=tuple(ks), mass_kg=float(mass_kg), speed_mps=float(speed_mps),
                       mass2_kg=mass2_kg, speed2_mps=speed2_mps, static_crush_m=static_crush_m,
-                      provenance=provenance)
+                      provenance=provenance, warnings=tuple(warnings))
     return calibrate_tests(
         [test], model, objective=objective, weights=weights, window=window,
         optimizer=optimizer, seed=seed, settings=settings, polish_settings=polish_settings,

@@ -30,15 +30,14 @@ from typing import Any
 
 from ..errors import InputError
 from ..spelling import spell
-from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW
+from .defaults import DEFAULT_FILTER, DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER, DEFAULT_WINDOW
 
 __all__ = ["Spelling", "TestReading", "CalibrationOptions", "MODEL_SPELLINGS",
            "request_spellings", "build_request", "per_test_values", "default_window",
            "cli_names", "manifest_names", "AUTO_FILTER", "KMH"]
 
-#: the filter default: each channel's SAE J211-1 class (CFC 60 for vehicle structure,
-#: 180 for a chest, 600 for an engine block, 1000 for a head)
-AUTO_FILTER = "auto"
+#: the filter default (:data:`~crashlpm.calibrate.defaults.DEFAULT_FILTER`)
+AUTO_FILTER = DEFAULT_FILTER
 #: km/h per m/s: the one factor between what a person types and what crashlpm computes
 KMH = 3.6
 

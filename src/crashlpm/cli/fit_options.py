@@ -4,7 +4,7 @@ A fit file is the positional ``FIT.json`` or ``--params FIT.json`` (either
 spelling, in every command); speeds are ``--speeds-kmh V[,V...]``, with
 ``--speed-kmh`` accepted as the same option; the rule beyond the piecewise
 lines' ends is ``--extrapolation`` with one default for the three commands
-(:data:`crashlpm.predict.rules.DEFAULT_EXTRAPOLATION`). Light: no models are
+(:data:`crashlpm.calibrate.rules.DEFAULT_EXTRAPOLATION`). Light: no models are
 imported while the parser is built.
 """
 

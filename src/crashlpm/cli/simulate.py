@@ -17,10 +17,10 @@ import argparse
 import math
 from collections.abc import Mapping
 
+from ..calibrate.fitfile import load_parameters
+from ..calibrate.fitfile import positive_number as _number
 from ..errors import FormatError, InputError
 from ..metricspec import METRIC_KEYS
-from ..predict.fitfile import load_parameters
-from ..predict.fitfile import positive_number as _number
 from .common import (
     add_model_flags,
     finite_float,

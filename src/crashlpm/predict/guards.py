@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .rules import LineEnd, piecewise_elements
+from ..calibrate.rules import LineEnd, piecewise_elements
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
            "crush_coordinate", "group_warnings", "plausibility_warnings", "element_rates",

@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from ..calibrate.result import load_fit
+from ..calibrate.rules import DEFAULT_EXTRAPOLATION, check_rule, engine_setup, line_ends
 from ..errors import FormatError, InputError
-from .fitfile import load_fit
 from .guards import (
     Finding,
     clamp_warnings,
@@ -28,7 +29,6 @@ from .guards import (
     range_warnings,
 )
 from .result import _MODEL_KEYS, METRIC_KEYS, Prediction, PredictionRow
-from .rules import DEFAULT_EXTRAPOLATION, check_rule, engine_setup, line_ends
 
 __all__ = ["predict", "Prediction", "PredictionRow", "METRIC_KEYS"]
 

@@ -145,9 +145,9 @@ def prepare_fit_data(fit, *, speeds_kmh: Sequence[float] | None = None,
                      extrapolation: str | None = None, source: str = "") -> FitData:
     """Check, run and predict one fit (the options of
     :func:`crashlpm.report.fit_report.build_fit_report`)."""
+    from ..calibrate.rules import DEFAULT_EXTRAPOLATION, check_rule, line_values, piecewise_elements
     from ..errors import ParameterError
     from ..predict import load_fit, predict
-    from ..predict.rules import DEFAULT_EXTRAPOLATION, check_rule, line_values, piecewise_elements
 
     # the whole file is checked first, so every bad value is named with the file
     checked = load_fit(fit, source=source or None)
