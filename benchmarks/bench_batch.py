@@ -31,7 +31,7 @@ from crashlpm.batch.runner import run_batch
 
 def manifest(folder: Path, n: int) -> Path:
     path = folder / "bench.toml"
-    body = ['[defaults]\npath = "embedded:demo"\nchannel = 1\n']
+    body = ['[defaults]\npath = "embedded:demo"\nchannel = 1\nmodel = "kelvin-piecewise"\n']
     body += [f'[[fit]]\nname = "fit-{i:04d}"\nseed = {i}\n' for i in range(n)]
     path.write_text("\n".join(body), encoding="utf-8")
     return path

@@ -11,6 +11,7 @@ from crashlpm.errors import FormatError
 TWO = '''[defaults]
 path = "embedded:demo"
 channel = 1
+model = "kelvin-piecewise"
 unloading = "plastic"
 predict_speeds_kmh = [40, 64]
 
