@@ -40,7 +40,7 @@ def test_help_is_grouped_and_ends_with_examples(capsys):
     assert "--channel" in test_part and "--filter2" in test_part and "--optimizer" not in test_part
     assert "--optimizer" in text[at[2]:at[3]] and "--out" in text[at[3]:]
     tail = text.rstrip().splitlines()
-    assert tail[-4] == "examples:" and all(ln.startswith("  crashlpm fit ") for ln in tail[-3:])
+    assert tail[-3] == "examples:" and all(ln.startswith("  crashlpm fit ") for ln in tail[-2:])
 
 
 def test_the_summary_prints_the_rating_and_the_permanent_set(quick_fit):

@@ -137,43 +137,53 @@ class TestReading:
 
     __test__ = False  # a reading of a crash test, not a pytest class
 
-    channel: Any = field(default=None, metadata=_sp(option="--channel", kind="channel", group="test", per_test=True,
-        metavar="N[,N...]",
-        help="channel number, code or name (CSV: header or 1-based signal index); one "
-        "for all tests or one per test; N+N averages channels (e.g. 93+94, the left and "
-        "right rear floor; 93+94,12 for two tests): the fit file keeps the spread "
-        "between them and each one's Cm"))
-    channel2: Any = field(default=None, metadata=_sp(option="--channel2", kind="channel", group="test", metavar="N",
+    channel: Any = field(default=None, metadata=_sp(
+        option="--channel", kind="channel", group="test", per_test=True, metavar="N[,N...]",
+        help="channel number, code or name (CSV: header or 1-based signal index); one for all "
+        "tests or one per test; N+N averages channels (e.g. 93+94, the left and right rear "
+        "floor; 93+94,12 for two tests): the fit file keeps the spread between them and each "
+        "one's Cm"))
+    channel2: Any = field(default=None, metadata=_sp(
+        option="--channel2", kind="channel", group="test", metavar="N",
         help="second body's channel: the occupant's chest, or the other vehicle"))
-    unit: Any = field(default=None, metadata=_sp(option="--unit", kind="unit", group="test", per_test=True, metavar="g|m/s2",
+    unit: Any = field(default=None, metadata=_sp(
+        option="--unit", kind="unit", group="test", per_test=True, metavar="g|m/s2",
         help="unit of the CSV signal columns (one for all tests or one per test)"))
-    mass_kg: Any = field(default=None, metadata=_sp(option="--mass-kg", kind="positive", group="test", per_test=True,
-        metavar="M[,M...]", help="test mass, kg (overrides the file; one per test allowed)"))
-    speed_mps: Any = field(default=None, metadata=_sp(option="--speed-kmh", kind="positive", group="test", per_test=True,
-        metavar="V[,V...]", per_si=KMH, api="speed_kmh",
+    mass_kg: Any = field(default=None, metadata=_sp(
+        option="--mass-kg", kind="positive", group="test", per_test=True, metavar="M[,M...]",
+        help="test mass, kg (overrides the file; one per test allowed)"))
+    speed_mps: Any = field(default=None, metadata=_sp(
+        option="--speed-kmh", kind="positive", group="test", per_test=True, metavar="V[,V...]",
+        per_si=KMH, api="speed_kmh",
         help="impact speed, km/h (overrides the file; e.g. 48,64 for two tests)"))
-    mass2_kg: Any = field(default=None, metadata=_sp(option="--mass2-kg", kind="positive", group="test", metavar="M",
-        help="second body's mass, kg (occupant: default the file's dummy; double-smd: "
-        "the compartment, the chassis is the rest of the test mass)"))
-    speed2_mps: Any = field(default=None, metadata=_sp(option="--speed2-kmh", kind="number", group="test", metavar="V", per_si=KMH,
+    mass2_kg: Any = field(default=None, metadata=_sp(
+        option="--mass2-kg", kind="positive", group="test", metavar="M",
+        help="second body's mass, kg (occupant: default the file's dummy; double-smd: the "
+        "compartment, the chassis is the rest of the test mass)"))
+    speed2_mps: Any = field(default=None, metadata=_sp(
+        option="--speed2-kmh", kind="number", group="test", metavar="V", per_si=KMH,
         api="speed2_kmh",
-        help="two-vehicle: the target's speed over the ground toward the bullet, km/h "
-        "(0: parked; default the file's)"))
-    static_crush_m: Any = field(default=None, metadata=_sp(option="--static-crush-m", kind="nonnegative", group="test", per_test=True,
+        help="two-vehicle: the target's speed over the ground toward the bullet, km/h (0: "
+        "parked; default the file's)"))
+    static_crush_m: Any = field(default=None, metadata=_sp(
+        option="--static-crush-m", kind="nonnegative", group="test", per_test=True,
         metavar="X[,X...]",
-        help="static crush measured after the test, m (CSV and ISO-MME; an EV5 file's "
-        "largest VEHICLE crush value is the default): the model's permanent set is "
-        "fitted to it when the model unloads plastically"))
-    filter: Any = field(default=AUTO_FILTER, metadata=_sp(option="--filter", kind="filter", group="test", metavar="NAME",
-        help="filter of the test channel(s): auto (default: each channel's SAE J211-1 "
-        "class, CFC 60 for vehicle structure, 180 for a chest, 600 for an engine), "
-        "cfc60, cfc180, cfc600, cfc1000, fir or none"))
-    filter2: Any = field(default=None, metadata=_sp(option="--filter2", kind="filter", group="test", metavar="NAME",
-        help="filter of the second body's channel (default: as --filter, auto giving "
-        "that channel its own J211 class)"))
-    contact: Any = field(default="file", metadata=_sp(option="--contact", kind="contact", group="test", metavar="file|detect|S",
-        help="contact time: file (t = 0 of the file, default), detect (from the "
-        "signal) or a time in s"))
+        help="static crush measured after the test, m (CSV and ISO-MME; an EV5 file's largest "
+        "VEHICLE crush value is the default): the model's permanent set is fitted to it when "
+        "the model unloads plastically"))
+    filter: Any = field(default=AUTO_FILTER, metadata=_sp(
+        option="--filter", kind="filter", group="test", metavar="NAME",
+        help="filter of the test channel(s): auto (default: each channel's SAE J211-1 class, "
+        "CFC 60 for vehicle structure, 180 for a chest, 600 for an engine), cfc60, cfc180, "
+        "cfc600, cfc1000, fir or none"))
+    filter2: Any = field(default=None, metadata=_sp(
+        option="--filter2", kind="filter", group="test", metavar="NAME",
+        help="filter of the second body's channel (default: as --filter, auto giving that "
+        "channel its own J211 class)"))
+    contact: Any = field(default="file", metadata=_sp(
+        option="--contact", kind="contact", group="test", metavar="file|detect|S",
+        help="contact time: file (t = 0 of the file, default), detect (from the signal) or a "
+        "time in s"))
 
     def per_test(self, n: int) -> list[TestReading]:
         """One reading per test: each per-test field's value of that test (one rule,
@@ -215,40 +225,54 @@ class CalibrationOptions:
     model's default (:func:`default_window`).
     """
 
-    objective: Any = field(default=DEFAULT_OBJECTIVE, metadata=_sp(option="--objective", kind="str", group="search", metavar="NAME",
+    objective: Any = field(default=DEFAULT_OBJECTIVE, metadata=_sp(
+        option="--objective", kind="str", group="search", metavar="NAME",
         help=f"sae-accel (Munyazikwiye et al. 2018), nsse (Munyazikwiye et al. 2017a) or "
         f"mix (default {DEFAULT_OBJECTIVE})"))
-    weights: Any = field(default=None, metadata=_sp(option="--weights", kind="weights", group="search", metavar="K=W,...",
+    weights: Any = field(default=None, metadata=_sp(
+        option="--weights", kind="weights", group="search", metavar="K=W,...",
         help="objective weights sae, x, v, a for nsse/mix"))
-    window: Any = field(default=None, metadata=_sp(option="--window", kind="window", group="search", metavar="W",
+    window: Any = field(default=None, metadata=_sp(
+        option="--window", kind="window", group="search", metavar="W",
         help=f"contact-tm, contact-end, contact-rebound or START:END in s (default "
         f"{DEFAULT_WINDOW}; contact-end for a model that unloads: front-structure, "
         "--unloading plastic)"))
-    optimizer: Any = field(default=DEFAULT_OPTIMIZER, metadata=_sp(option="--optimizer", kind="str", group="search", metavar="NAME",
+    optimizer: Any = field(default=DEFAULT_OPTIMIZER, metadata=_sp(
+        option="--optimizer", kind="str", group="search", metavar="NAME",
         help=f"ga, de, cmaes, pso, lsq, slsqp, ip or GLOBAL+LOCAL (default "
         f"{DEFAULT_OPTIMIZER})"))
-    seed: Any = field(default=0, metadata=_sp(option="--seed", kind="int", group="search", metavar="S",
-                       help="random seed (default 0)"))
-    settings: Any = field(default=None, metadata=_sp(option="--settings", kind="settings", group="search", metavar="K=V,...",
+    seed: Any = field(default=0, metadata=_sp(
+        option="--seed", kind="int", group="search", metavar="S",
+        help="random seed (default 0)"))
+    settings: Any = field(default=None, metadata=_sp(
+        option="--settings", kind="settings", group="search", metavar="K=V,...",
         help="optimizer settings, e.g. pop_size=200,max_generations=300"))
-    polish_settings: Any = field(default=None, metadata=_sp(option=None, kind="settings", group="search",
-                                  help="settings of a two-stage optimizer's polish"))
-    bounds: Any = field(default=None, metadata=_sp(option="--bounds", kind="bounds", group="search",
-                         metavar="P=LO:HI,...", help="bounds of parameters, SI"))
-    fixed: Any = field(default=None, metadata=_sp(option="--fix", kind="fixed", group="search",
-                        metavar="P=V,...", help="parameters held fixed, SI"))
-    free_line_ends: Any = field(default=False, metadata=_sp(option="--free-line-ends", kind="bool", group="search",
-        help="search the ends of the piecewise lines instead of fixing them at the "
-        "test's Cm and v0"))
-    scheme: Any = field(default="verlet", metadata=_sp(option="--scheme", kind="scheme", group="search",
-                         metavar="NAME", help="integration scheme: verlet (default), "
-                         "euler-seed (Munyazikwiye et al.'s explicit Euler) or rk4"))
-    extrapolation: Any = field(default="linear", metadata=_sp(option=None, kind="str", group="search",
-                                help="line-end rule of the calibration's runs"))
-    test_weights: Any = field(default=None, metadata=_sp(option="--test-weights", kind="positive_list", group="search",
-        metavar="W,W...", help="weight of each test's objective (default equal)"))
-    ensemble: Any = field(default=True, metadata=_sp(option=None, kind="bool", group="search",
-                           help="keep the parameter sets nearly as good as the best"))
+    polish_settings: Any = field(default=None, metadata=_sp(
+        option=None, kind="settings", group="search",
+        help="settings of a two-stage optimizer's polish"))
+    bounds: Any = field(default=None, metadata=_sp(
+        option="--bounds", kind="bounds", group="search", metavar="P=LO:HI,...",
+        help="bounds of parameters, SI"))
+    fixed: Any = field(default=None, metadata=_sp(
+        option="--fix", kind="fixed", group="search", metavar="P=V,...",
+        help="parameters held fixed, SI"))
+    free_line_ends: Any = field(default=False, metadata=_sp(
+        option="--free-line-ends", kind="bool", group="search",
+        help="search the ends of the piecewise lines instead of fixing them at the test's Cm "
+        "and v0"))
+    scheme: Any = field(default="verlet", metadata=_sp(
+        option="--scheme", kind="scheme", group="search", metavar="NAME",
+        help="integration scheme: verlet (default), euler-seed (Munyazikwiye et al.'s explicit "
+        "Euler) or rk4"))
+    extrapolation: Any = field(default="linear", metadata=_sp(
+        option=None, kind="str", group="search",
+        help="line-end rule of the calibration's runs"))
+    test_weights: Any = field(default=None, metadata=_sp(
+        option="--test-weights", kind="positive_list", group="search", metavar="W,W...",
+        help="weight of each test's objective (default equal)"))
+    ensemble: Any = field(default=True, metadata=_sp(
+        option=None, kind="bool", group="search",
+        help="keep the parameter sets nearly as good as the best"))
 
     def search_keywords(self) -> dict[str, Any]:
         """The keywords of :func:`~crashlpm.calibrate.multi.calibrate_tests`."""

@@ -118,7 +118,6 @@ GROUPS = {"test": "the test(s): what is read and how it is conditioned",
 
 EXAMPLES = """examples:
   crashlpm fit embedded:demo --channel 1 --out demo-fit.json
-  crashlpm fit v10146 --channel 93+94 --model body-engine --channel2 95 --out be.json
   crashlpm fit embedded:demo embedded:demo64 --channel 1 --out two-tests.json"""
 
 
@@ -155,7 +154,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "fit", help="calibrate a model to a test channel and write a fit file",
-        description="Calibrate a lumped-parameter model to a measured crash pulse and "
+        description="Calibrate a lumped-parameter model to a measured crash pulse and\n"
         "write the fit file (JSON).", epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     groups = {k: p.add_argument_group(title) for k, title in GROUPS.items()}
