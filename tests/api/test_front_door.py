@@ -95,7 +95,7 @@ def test_the_api_keywords_are_the_request_fields():
     apis = {api for _cls, api, _s in request_spellings().values()}
     assert apis <= params
     assert params - apis == {"test", "model", "model_options", "speed_mps", "speed2_mps",
-                             "progress"}
+                             "progress", "provenance"}
 
 
 @pytest.mark.parametrize(("name", "get"), [

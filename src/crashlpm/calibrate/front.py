@@ -55,6 +55,7 @@ def calibrate(
     test_weights: Sequence[float] | None = None,
     ensemble: bool | Mapping[str, Any] = True,
     progress: Callable[[Any], None] | None = None,
+    provenance: Mapping[str, Any] | None = None,
 ) -> Fit:
     """Read a test (or several tests of one design), condition its channel(s) and
     calibrate ``model`` to them.
@@ -145,6 +146,9 @@ def calibrate(
         :mod:`crashlpm.calibrate.ensemble`; a mapping gives its options).
     progress : callable, optional
         Called with the search's counters after every population.
+    provenance : mapping, optional
+        Conditioned kinematics only: where they came from (kept in the fit;
+        a test read here records its own).
 
     Returns
     -------
@@ -182,4 +186,5 @@ def calibrate(
         free_line_ends=free_line_ends, scheme=scheme, extrapolation=extrapolation,
         test_weights=None if test_weights is None else tuple(test_weights),
         ensemble=ensemble)
-    return calibrate_request(tests, model, reading, options, progress=progress)
+    return calibrate_request(tests, model, reading, options, progress=progress,
+                             provenance=provenance)

@@ -61,12 +61,18 @@ def _is_pulses(obj) -> bool:
 
 
 def calibrate_request(tests: Sequence[Any], model, reading: TestReading,
-                      options: CalibrationOptions, *, progress=None) -> Fit:
+                      options: CalibrationOptions, *, progress=None,
+                      provenance: Mapping[str, Any] | None = None) -> Fit:
     """Calibrate ``model`` to ``tests`` read by ``reading`` with ``options``: the one
-    route of :func:`calibrate`, ``crashlpm fit`` and a batch's fits."""
+    route of :func:`calibrate`, ``crashlpm fit`` and a batch's fits (``provenance``:
+    of conditioned kinematics, which carry none)."""
     tests = list(tests)
     if len(tests) == 1 and _is_pulses(tests[0]):
-        return _calibrate_kinematics(tests[0], model, reading, options, progress)
+        return _calibrate_kinematics(tests[0], model, reading, options, progress,
+                                     provenance=provenance)
+    if provenance is not None:
+        raise InputError("provenance applies to conditioned kinematics; a test read by "
+                         "calibrate records its own")
     prepared = prepare_tests(tests, model, reading, window=options.window,
                              free_line_ends=options.free_line_ends)
     return calibrate_prepared(prepared, model, options=options, progress=progress)
@@ -87,7 +93,7 @@ def _model_of(model, model_options, *, tests: int):
 
 
 def _calibrate_kinematics(pulses, model, reading: TestReading, options: CalibrationOptions,
-                          progress) -> Fit:
+                          progress, provenance=None) -> Fit:
     """Conditioned kinematics: :func:`~crashlpm.calibrate.fit.calibrate_pulses`."""
     (one,) = reading.per_test(1)
     kw = options.search_keywords()
@@ -95,7 +101,8 @@ def _calibrate_kinematics(pulses, model, reading: TestReading, options: Calibrat
         raise InputError("test_weights: the kinematics of one test take no weights")
     return calibrate_pulses(pulses, model, mass_kg=one.mass_kg, speed_mps=one.speed_mps,
                             mass2_kg=one.mass2_kg, speed2_mps=one.speed2_mps,
-                            static_crush_m=one.static_crush_m, progress=progress, **kw)
+                            static_crush_m=one.static_crush_m, progress=progress,
+                            provenance=provenance, **kw)
 
 
 def prepare_tests(tests: Sequence[Any], model, reading: TestReading, *, window=None,
