@@ -14,7 +14,8 @@ and multi-test fits run here as soon as crashlpm has them:
 
 A model is written ``NAME[:KEY=VALUE,...]``: keys that are calibration
 options (:data:`FIT_KEYS`) go to the fit, the others are model options
-(``kelvin-piecewise:unloading=plastic,breakpoints=3``). ``damping_max=C``
+(``kelvin-piecewise:unloading=plastic,breakpoints=3``); ``forms=true`` fits the
+ensemble's other model forms too (:mod:`crashlpm.calibrate.forms`). ``damping_max=C``
 bounds every damping parameter ``c``, ``c1``, ``c2``, ... of the model to
 ``[0, C]`` N s/m (the "best configuration" of the earlier single-reference
 study was ``damping_max=3000`` with plastic unloading). ``channel2=2`` gives
@@ -37,7 +38,7 @@ from pathlib import Path
 
 #: calibration options a model spec may carry (the rest are model options)
 FIT_KEYS = ("optimizer", "objective", "window", "filter", "scheme", "free_line_ends",
-            "damping_max", "channel2", "ensemble")
+            "damping_max", "channel2", "ensemble", "forms")
 SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
 #: the calibration configurations: name -> speeds of the calibration tests, km/h
 CONFIGS = {"1@56": (56.0,), "2@48+64": (48.0, 64.0), "3@40+56+72": (40.0, 56.0, 72.0)}
@@ -149,6 +150,9 @@ def _api_fit_one(test: TestFile, spec: ModelSpec, seed: int, settings: dict | No
 def _fit_kwargs(spec: ModelSpec, model) -> dict:
     """The spec's calibration options, ``damping_max`` turned into bounds."""
     fit = dict(spec.fit)
+    forms = fit.pop("forms", None)
+    if forms is not None and fit.get("ensemble", True) is not False:
+        fit["ensemble"] = {"forms": bool(forms)}  # the ensemble's other model forms
     c_max = fit.pop("damping_max", None)
     if c_max is not None:
         fit["bounds"] = {p.name: (0.0, float(c_max)) for p in model.specs
@@ -207,6 +211,8 @@ def _cli_fit(tests, spec: ModelSpec, seed: int, settings: dict | None) -> dict:
     for k, v in spec.options.items():
         args += ["--option", f"{k}={_fmt(v)}"]
     fit = dict(spec.fit)
+    if fit.pop("forms", None):
+        raise NotAvailable("crashlpm fit has no option for the ensemble's other model forms")
     if "damping_max" in fit:
         bounds = _fit_kwargs(spec, _model(spec, len(tests)))["bounds"]
         del fit["damping_max"]
@@ -285,6 +291,48 @@ def kappa_scan(fit: dict, speeds_kmh, kappas, truths: dict) -> dict:
     return out
 
 
+def band_scan(fit: dict, speeds_kmh, rules: dict, truths: dict) -> dict:
+    """The band of every compared metric at each speed under each of ``rules``
+    (``{label: crashlpm.predict.band.BandRule}``) on the same fit, without fitting
+    again: ``{label: [{"speed_kmh", <metric>: {"inside", "width", "low", "high"}}, ...]}``
+    (a metric without a band: None)."""
+    from crashlpm.calibrate import Fit
+    from crashlpm.predict import predict
+    from crashlpm.predict.band import run_members, with_band
+
+    fi = Fit.from_dict(fit)
+    speeds = [float(v) for v in speeds_kmh]
+    base = predict(fi, speeds_kmh=speeds, band=False)
+    grid = [(fi.mass_kg, v) for v in speeds]
+    from crashlpm.predict.envelope import tested_crush
+
+    opts = {"extrapolation": base.extrapolation, "duration_s": base.duration_s,
+            "scheme": base.scheme, "dt_s": base.dt_s, "tested_crush_m": tested_crush(fi)}
+    out, runs = {}, {}
+    for label, rule in rules.items():
+        key = (rule.forms, rule.cost_ratio)
+        if fi.ensemble and key not in runs:
+            runs[key] = run_members(base, fi, grid, opts, rule=rule)
+        p = with_band(base, fi, grid, opts, rule=rule, runs=runs.get(key)) \
+            if fi.ensemble else base
+        rows = []
+        for r in p.rows:
+            item = {"speed_kmh": r.speed_kmh, "envelope": r.envelope,
+                    "clipped": list(r.band_clipped)}
+            truth = truths[float(r.speed_kmh)]
+            for key in COMPARED:
+                lo_hi = (r.band or {}).get(key)
+                if key not in truth or lo_hi is None or None in lo_hi:
+                    item[key] = None
+                    continue
+                lo, hi = float(lo_hi[0]), float(lo_hi[1])
+                item[key] = {"inside": bool(lo <= float(truth[key]) <= hi),
+                             "width": hi - lo, "low": lo, "high": hi}
+            rows.append(item)
+        out[label] = rows
+    return out
+
+
 def _num(x) -> float:
     return float("nan") if x is None else float(x)
 
@@ -353,6 +401,10 @@ def evaluate(task: dict) -> dict:
     if task.get("kappas") and task.get("backend", "api") == "api":
         extra["kappa_scan"] = kappa_scan(fit, SPEEDS_KMH, task["kappas"],
                                          {float(k): v for k, v in task["truths"].items()})
+    if task.get("keep_fit"):  # the fit itself, to recompute its bands under other rules
+        extra["fit"] = {k: v for k, v in fit.items() if k not in ("test_pulse", "history")}
+        ens = fit.get("ensemble_rule") or {}
+        extra["forms_elapsed_s"] = ens.get("forms_elapsed_s")
     return {**base, **extra, "status": "ok", "cost": None if cost is None else float(cost),
             "elapsed_s": time.perf_counter() - start,
             # CPU of this process (the API backend; the CLI's fit runs in a child)

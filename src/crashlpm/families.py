@@ -73,7 +73,7 @@ _R = "crashlpm.models.registry"
 #: the model families, in the order the help lists them
 FAMILIES: dict[str, Family] = {f.name: f for f in (
     Family("front-structure", "crashlpm.models.front:FrontStructureModel",
-           ("segments", "rate", "contact", "unloading_curve"), f"{_R}:read_front",
+           ("segments", "rate", "contact", "unloading_curve", "smoothing"), f"{_R}:read_front",
            "front-structure (default; a tabulated crush force with a rate law and "
            "elasto-plastic unloading)", per_option_defaults=True),
     Family("kelvin-linear", f"{_R}:kelvin_linear", ("contact", "unloading"),
