@@ -194,3 +194,12 @@ def test_the_second_channel_takes_its_own_j211_class_and_records_it():
 def test_options_of_the_api_are_the_calibration_options():
     fields = {f for f, (cls, _a, _s) in request_spellings().items() if cls is CalibrationOptions}
     assert set(CalibrationOptions().search_keywords()) == fields
+
+
+def test_the_request_converts_speeds_with_the_one_km_h_factor():
+    from crashlpm.calibrate.request import KMH
+    from crashlpm.units import KMH_PER_MPS, kmh_to_mps
+
+    assert KMH == KMH_PER_MPS
+    reading, _ = build_request({"speed_kmh": [48, 64], "speed2_kmh": 0}, by="key")
+    assert reading.speed_mps == (kmh_to_mps(48), kmh_to_mps(64)) and reading.speed2_mps == 0.0

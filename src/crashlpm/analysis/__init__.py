@@ -30,6 +30,7 @@ from ..io.test import ChannelInfo, CrashTest, Vehicle
 from ..signals.channel_class import ChannelClass, classify_channel
 from ..signals.conditioning import ConditionedPulse, condition, remove_bias
 from ..signals.filters import apply_filter, filter_name, parse_filter
+from ..units import kmh_to_mps, mps_to_kmh
 from .runs import (
     PairMetrics,
     barrier_force,
@@ -63,7 +64,7 @@ def impact_speed(test: CrashTest, info: ChannelInfo, speed_kmh: float | None = N
     if speed_kmh is not None:
         if not (math.isfinite(speed_kmh) and speed_kmh > 0):
             raise InputError(f"{option} must be a positive speed in km/h, got {speed_kmh:g}")
-        return float(speed_kmh) / 3.6
+        return kmh_to_mps(speed_kmh)
     veh = test.vehicle_of(info)
     if veh is not None and veh.speed_mps and veh.speed_mps > 0:
         return float(veh.speed_mps)
@@ -173,7 +174,7 @@ class ChannelAnalysis:
             "test_id": self.test_id,
             "channel": self.channel.to_dict(),
             "mass_kg": None if self.vehicle is None else self.vehicle.mass_kg,
-            "speed_kmh": self.pulse.speed_mps * 3.6,
+            "speed_kmh": mps_to_kmh(self.pulse.speed_mps),
             "conditioning": self.pulse.to_dict(),
             "metrics": self.metrics_dict(),
             "channel_class": None if self.channel_class is None else self.channel_class.to_dict(),

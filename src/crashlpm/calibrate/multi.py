@@ -27,6 +27,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..signals.integrate import Kinematics
+from ..units import mps_to_kmh
 from . import defaults as _defaults
 from . import fit as _fit
 from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER
@@ -247,7 +248,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
     prov = dict(case.test.provenance or {})
     rec: dict[str, Any] = {
         "path": prov.get("path"), "channel": prov.get("channel"),
-        "mass_kg": float(case.test.mass_kg), "speed_kmh": float(case.test.speed_mps) * 3.6,
+        "mass_kg": float(case.test.mass_kg), "speed_kmh": mps_to_kmh(case.test.speed_mps),
         "window_s": list(case.win), "metrics_test": case.m_test, "metrics_model": m_model,
         "cost": float(cost),
         "iso18571": _iso18571(case.ks[0], vk.a, case.m_test.get("time_of_max_crush_s"))
@@ -259,7 +260,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
 
 
 def _range(cases: list[_Case]) -> dict[str, list[float]]:
-    v = [c.test.speed_mps * 3.6 for c in cases]
+    v = [mps_to_kmh(c.test.speed_mps) for c in cases]
     m = [c.test.mass_kg for c in cases]
     tol = RANGE_TOLERANCE
     return {"speed_kmh": [min(v) * (1 - tol), max(v) * (1 + tol)],
@@ -357,7 +358,7 @@ def calibrate_tests(
         "nfev": int(out.nfev), "generations": int(out.nit), "elapsed_s": elapsed,
         "kernel_s": kernel_s, "overhead_s": max(0.0, elapsed - kernel_s),
         "termination": out.termination, "message": message, "status": status,
-        "success": status == 0, "mass_kg": float(m1), "speed_kmh": float(v1) * 3.6,
+        "success": status == 0, "mass_kg": float(m1), "speed_kmh": mps_to_kmh(v1),
         "scheme": scheme, "extrapolation": extrapolation, "calibrated_range": _range(cases),
         "metrics_test": first.m_test, "metrics_model": run0["record"]["metrics_model"],
         "quality": _quality(first.ks[0], run0["full"], first.win)
@@ -425,7 +426,7 @@ def _second_body(data: dict, first: _Case, run0: dict) -> None:
     if t.mass2_kg is not None:
         data["mass2_kg"] = float(t.mass2_kg)
     if t.speed2_mps is not None:
-        data["speed2_kmh"] = float(t.speed2_mps) * 3.6
+        data["speed2_kmh"] = mps_to_kmh(t.speed2_mps)
     ks, full = first.ks, run0["full"]
     if first.pair is not None:
         data["metrics_test2"] = first.pair.target

@@ -38,7 +38,8 @@ __all__ = ["Spelling", "TestReading", "CalibrationOptions", "MODEL_SPELLINGS",
 
 #: the filter default (:data:`~crashlpm.calibrate.defaults.DEFAULT_FILTER`)
 AUTO_FILTER = DEFAULT_FILTER
-#: km/h per m/s: the one factor between what a person types and what crashlpm computes
+#: km/h per m/s: :data:`crashlpm.units.KMH_PER_MPS` (which imports numpy; this module
+#: stays light for the command line's parser; a test keeps the two equal)
 KMH = 3.6
 
 

@@ -23,7 +23,7 @@ from .. import __version__
 from ..errors import InputError
 from ..signals.integrate import Kinematics
 from ..spelling import spell
-from ..units import G
+from ..units import G, kmh_to_mps, mps_to_kmh
 from .fit import calibrate_pulses
 from .front import calibrate
 from .request import (
@@ -235,13 +235,13 @@ def prepare_fit(test, model, reading: TestReading | None = None, *,
                 v2 = own_speed(test, info2, speed2_kmh)
                 vc = v1 + v2
                 second = analyze_channel(test, info2.number, filter=filter2, contact=contact,
-                                         speed_kmh=vc * 3.6)
+                                         speed_kmh=mps_to_kmh(vc))
                 k2 = second.pulse.kinematics
                 shift = vc - v2
                 second_kin = Kinematics(t=k2.t, a=k2.a, v=k2.v - shift, x=k2.x - shift * k2.t)
             else:
                 second = analyze_channel(test, info2.number, filter=filter2, contact=contact,
-                                         speed_kmh=v1 * 3.6)
+                                         speed_kmh=mps_to_kmh(v1))
                 second_kin = second.pulse.kinematics
             k1, k2 = _common_grid(pulses[0], second_kin)
             pulses = [k1, k2]
@@ -251,7 +251,7 @@ def prepare_fit(test, model, reading: TestReading | None = None, *,
             if not (speed2_kmh >= 0):
                 raise InputError(f"{spell('speed2_kmh')} must be a speed >= 0 km/h, got "
                                  f"{speed2_kmh!r}")
-            v2 = speed2_kmh / 3.6
+            v2 = kmh_to_mps(speed2_kmh)
     elif reading.channel2 is not None:
         raise InputError(f"model {model.name!r} has one body: {spell('channel2')} does not apply")
     warnings = check_channels(test, [(a, first) for a in used]

@@ -185,6 +185,7 @@ def as_fit(args: argparse.Namespace, *, modal: bool = False):
 def run(args: argparse.Namespace) -> int:
     from ..analysis import barrier_force, run_metrics
     from ..errors import ParameterError
+    from ..units import mps_to_kmh
 
     check_series_options(args)
     fit, masses = as_fit(args)
@@ -208,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
         "options": model.options(),
         "parameters": res.parameters,
         "mass_kg": masses["mass_kg"],
-        "speed_kmh": masses["speed_mps"] * 3.6,
+        "speed_kmh": mps_to_kmh(masses["speed_mps"]),
         "scheme": res.scheme,
         "dt_s": res.dt_s,
         "extrapolation": res.extrapolation,
@@ -223,7 +224,7 @@ def run(args: argparse.Namespace) -> int:
     if "mass2_kg" in masses:
         payload["mass2_kg"] = masses["mass2_kg"]
     if "speed2_mps" in masses:
-        payload["speed2_kmh"] = masses["speed2_mps"] * 3.6
+        payload["speed2_kmh"] = mps_to_kmh(masses["speed2_mps"])
     if args.json:
         print_json(payload)
         return 0
