@@ -11,3 +11,7 @@ DEFAULT_WINDOW = "contact-tm"
 #: the filter of a fit's test channels: each channel's SAE J211-1 class (CFC 60 for
 #: vehicle structure, 180 for a chest, 600 for an engine block, 1000 for a head)
 DEFAULT_FILTER = "auto"
+#: named rules beyond the ends of piecewise lines (:mod:`crashlpm.calibrate.rules`)
+EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
+#: the default rule (see :mod:`crashlpm.calibrate.rules` for why)
+DEFAULT_EXTRAPOLATION = "linear-floor"

@@ -71,6 +71,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .defaults import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
 
 __all__ = [
     "EXTRAPOLATIONS",
@@ -84,10 +85,6 @@ __all__ = [
     "simulate_with_rule",
 ]
 
-#: named rules beyond the ends of piecewise lines
-EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
-#: the default rule (see the module docstring for why)
-DEFAULT_EXTRAPOLATION = "linear-floor"
 
 _LINES = {"stiffness": ("k", "x", "N/m", "m"), "damping": ("c", "v", "N*s/m", "m/s")}
 
