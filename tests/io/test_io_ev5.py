@@ -45,9 +45,8 @@ def test_fixture_header_fields():
 
 def test_fixture_channel_table():
     test = read_ev5(EV5_FIXTURE)
-    # the barrier's one force cell (4) gives the barrier force channel 0
-    assert [c.number for c in test.channels] == [1, 2, 3, 4, 0]
-    assert test.info("BARRIER_FX").number == 0 and test.info(0).quantity == "force"
+    # the barrier's one force cell (4) is no wall: no barrier force channel of its own
+    assert [c.number for c in test.channels] == [1, 2, 3, 4]
     one = test.info(1)
     assert (one.sensor, one.location, one.axis, one.source_unit) == ("AC", "VECG", "XG", "G'S")
     assert (one.quantity, one.unit, one.vehicle, one.status) == ("acceleration", "m/s2", 1, "AM")

@@ -34,7 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ChannelError
+from ..errors import ChannelError, InputError
+from ..signals.checks import uniform_step
 from ..signals.conditioning import remove_bias
 from ..signals.filters import cfc_filter
 from .test import Channel, ChannelInfo, CrashTest
@@ -103,6 +104,15 @@ class BarrierForce:
                 "peak_n": self.peak_n}
 
 
+#: the fewest samples of a cell that takes part in the sum (a filter needs 3)
+MIN_SAMPLES = 3
+#: a cell whose record spans less than this share of the longest one is left out
+SHORT = 0.5
+#: the fewest usable force cells that make a load-cell wall, whose total force the test
+#: gains as a channel of its own (one cell is its own channel already)
+WALL_CELLS = 2
+
+
 def _is_force_axis(info: ChannelInfo) -> bool:
     return info.axis.strip().upper().startswith("X")
 
@@ -160,7 +170,27 @@ def barrier_force(test: CrashTest, *, vehicle: int = 0,
         why = f" ({len(failed)} failed or missing)" if failed else ""
         raise ChannelError(f"{test.source}: no load-cell barrier force: no usable force cell "
                            f"of test object {vehicle}{why}")
-    channels = [test.channel(info.number) for info in usable]
+    channels = []
+    failed = list(failed)
+    for info in usable:  # a cell whose record the sum cannot take is left out and named
+        ch = test.channel(info.number)
+        try:
+            uniform_step(ch.time, name="its record")
+        except InputError as exc:
+            failed.append((info.number, str(exc)))
+            continue
+        channels.append(ch)
+    spans = [float(ch.time[-1]) - float(ch.time[0]) for ch in channels]
+    longest = max(spans, default=0.0)
+    for ch, span in zip(list(channels), spans):
+        if ch.n < MIN_SAMPLES or span < SHORT * longest:
+            failed.append((ch.info.number, f"its record spans {span:.6g} s of the others' "
+                           f"{longest:.6g} s"))
+            channels.remove(ch)
+    if not channels:
+        raise ChannelError(f"{test.source}: no load-cell barrier force: no force cell of "
+                           f"test object {vehicle} has a record the sum can take "
+                           f"({'; '.join(f'channel {n}: {why}' for n, why in failed)})")
     t0 = max(float(ch.time[0]) for ch in channels)
     t1 = min(float(ch.time[-1]) for ch in channels)
     base = min(channels, key=lambda ch: ch.n)
@@ -179,17 +209,17 @@ def barrier_force(test: CrashTest, *, vehicle: int = 0,
     if cfc is not None:
         total = cfc_filter(total, cfc=cfc, time=t)
     return BarrierForce(time=np.asarray(t, float), force_n=total,
-                        cells=tuple(info.number for info in usable), failed=tuple(failed),
+                        cells=tuple(ch.info.number for ch in channels), failed=tuple(failed),
                         not_forces=tuple(not_forces), cfc=cfc)
 
 
 def with_barrier_force(test: CrashTest, *, vehicle: int = 0) -> CrashTest:
     """``test`` with the barrier's total force as channel 0 (code
     :data:`BARRIER_CODE`), loaded on demand by :func:`barrier_force`; the test
-    as it is when it has no usable force cell. The cells left out are
+    as it is when it has fewer than :data:`WALL_CELLS` usable force cells. The cells left out are
     warnings of the test."""
     usable, failed, not_forces = barrier_cells(test, vehicle=vehicle)
-    if not usable or any(c.number == 0 for c in test.channels):
+    if len(usable) < WALL_CELLS or any(c.number == 0 for c in test.channels):
         return test
     first = usable[0]
     info = ChannelInfo(
