@@ -44,6 +44,7 @@ import numpy as np
 
 from ..errors import InputError, ParameterError
 from .base import Model, Prepared
+from .damper import monotone_damping
 from .elements import Element
 from .kelvin import contact_limits
 from .kernel_bodyengine import T_FMAX, T_XMAX, run_body_engine
@@ -149,7 +150,8 @@ class BodyEngineModel(Model):
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nf = len(self.front.specs)
-        front = self.front.coefficients(P[:, :nf], extrapolation=extrapolation)
+        # the front's damper force non-decreasing in rate, as in the two-vehicle model
+        front = monotone_damping(self.front.coefficients(P[:, :nf], extrapolation=extrapolation))
         plastic = self.unloading == "plastic"
         links = np.zeros((ns, 7))
         links[:, :5] = P[:, nf:nf + 5]

@@ -6,44 +6,52 @@ effective mass ``Me = M1 M2 / (M1 + M2)`` with closing displacement
 ``alpha`` (``Me alpha'' = -F``); while the fronts touch, ``ub + ut = alpha``
 and both elements carry the one force ``F``::
 
-    F = Sb(ub) + cb ub' = St(ut) + ct ut',   S(u) = k(u) u   (secant form)
+    F = Sb(ub) + Db(ub') = St(ut) + Dt(ut'),   S(u) = k(u) u,   D(r) = c(r) r
 
-so the node obeys the first-order equation
-``(cb + ct) ub' = St(alpha - ub) - Sb(ub) + ct alpha'``. It is stiff when
-the dampers are light (time constant ``(cb + ct) / (kb + kt)``, zero for
-pure springs), so each step solves it linearly implicitly, in closed form,
-with the springs linearised at the node's last state and each damper's
-secant coefficient taken at its last rate::
+(secant forms). Both damper forces are non-decreasing in their own rate
+(:mod:`crashlpm.models.damper`), so for a given state the balance
+``Sb(ub) + Db(r) = St(alpha - ub) + Dt(alpha' - r)`` is monotone in the
+node's rate ``r = ub'`` and has exactly one root: the node is an ODE
+``ub' = r(alpha, alpha', ub)``. It is stiff when the dampers are light
+(time constant ``(gb + gt) / (kb + kt)``, ``g`` the dampers' tangents,
+zero for pure springs), so each step solves it linearly implicitly, in
+closed form, with the springs linearised at the node's last state and each
+damper force at its last rate, ``D(r') = e + g r'`` (tangent ``g = c + c' r
+>= 0``, offset ``e = D(r) - g r``)::
 
-    dub = [h (St(ut) - Sb(ub)) + (h kt' + ct) D] / (cb + ct + h (kb' + kt'))
+    dub = [h (St - Sb + et - eb) + (h kt' + gt) D] / (gb + gt + h (kb' + kt'))
 
 (``kb'``, ``kt'`` the springs' tangents, ``D`` the change of ``alpha - ub -
-ut`` over the step ``h``). No iteration: for linear elements this is the
+ut`` over the step ``h``): one Newton step of the node's backward-Euler
+equation per time step, whose denominator is positive because every
+tangent is (a falling damper force made it change sign, and the step hopped
+between the balance's roots). For linear elements this is the
 backward-Euler step of the node (exact on the equal-time-constant solution
-``ub = alpha kt / (kb + kt)``); with ``cb + ct = 0`` it is one Newton step
+``ub = alpha kt / (kb + kt)``); with ``gb + gt = 0`` it is one Newton step
 of the spring balance ``Sb(ub) = St(alpha - ub)`` (exact for linear
 springs). The force then follows from the node's rate at the new state,
-``ub' = (St - Sb + ct alpha') / (cb + ct)``, ``F = Sb + cb ub'`` (``F = Sb``
-for a pure spring).
+``ub' = (St - Sb + et - eb + gt alpha') / (gb + gt)``, ``F = Sb + eb + gb ub'``
+(``F = Sb`` for a pure spring). At contact, with both springs unloaded,
+the rate split is the balance's root by bisection.
 
 Compression-only contact: the fronts separate when the freely recovering
-fronts (each ``c u' = -S(u)``, no force) no longer overlap, and touch again
+fronts (each ``D(u') = -S(u)``, no force) no longer overlap, and touch again
 when they do; while apart ``F = 0`` and each front recovers on its own.
 Bilateral contact keeps the node closed and lets ``F`` pull.
 
 Layout: the generic path reads each set's coefficients (both elements) as
 one contiguous record, ``coef (n_sets, 2 R)``. The fused Euler/Verlet path
-(elements without clamp or cubic term, at most two hinges: calibration's
-case) reads one row per coefficient, ``lean (24, n_sets)``, and runs each
+(elements without stiffness clamp or cubic term, at most two hinges:
+calibration's case) reads one row per coefficient, ``lean (28, n_sets)``, and runs each
 step as three passes over the population: the bullet's element, the
 target's element, then the node and the state. LLVM vectorises a loop only
 when it can tell its arrays apart with at most 128 run-time overlap checks
 (about one per written array times every other array); one pass over
-everything (24 coefficient rows, 8 states) needs over 200 and stays scalar,
+everything (28 coefficient rows, 8 states) needs over 200 and stays scalar,
 while each of the three passes needs under 100 and runs four sets per
-instruction. The node pass takes one division for the two free-recovery
-steps and one for the node step and its rate (the reciprocal of the
-product of the denominators). Inputs are packed in named arrays (see
+instruction. The node pass takes one division for its four denominators
+(the two free-recovery steps, the node step and its rate: the reciprocal
+of their product). Inputs are packed in named arrays (see
 :func:`run_two_vehicle`); one signature, float64, C-contiguous,
 cached. Same schemes as :mod:`crashlpm.models.kernel_sdof`. Not public.
 """
@@ -85,6 +93,15 @@ def _lean2(u, l0, l1, d0, d1, b0, b1):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _lean2c(u, l0, l1, d0, d1, b0, b1, lo, hi):
+    """:func:`_lean2` of the rate clamped to ``[lo, hi]`` (slope zero outside)."""
+    uc = min(max(u, lo), hi)
+    val = l0 + l1 * uc + d0 * max(uc - b0, 0.0) + d1 * max(uc - b1, 0.0)
+    sl = l1 + (d0 if uc > b0 else 0.0) + (d1 if uc > b1 else 0.0)
+    return val, sl if uc == u else 0.0
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _line(c, j, e, base, off, nh, u):
     """Raw secant coefficient of one line of element ``e`` of set ``j`` at ``u``
     and its slope ``dK/du`` (``off``: the line's first hinge column), any hinges."""
@@ -105,15 +122,47 @@ def _line(c, j, e, base, off, nh, u):
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _element(c, j, e, nh, u, r):
-    """Spring force, its tangent, raw k, damping coefficient and raw c of element ``e``.
+    """Spring force, its tangent, raw k, the damper's affine form at rate ``r`` and raw c
+    of element ``e``.
 
     Columns of an element: ``LIN_ROWS`` (10), then per line its hinges'
     slope changes and positions: stiffness at 10.., damping at 10 + 2 nh.
+    The damper force ``D(r) = c(r) r`` is taken as ``e + g r'`` near ``r``: its
+    tangent ``g = c + c' r >= 0`` (non-negative for the series models' lines,
+    see :mod:`crashlpm.models.damper`) and offset ``e = D(r) - g r``.
     """
     k, dk = _line(c, j, e, 0, 10, nh, u)
-    cc, _ = _line(c, j, e, 5, 10 + 2 * nh, nh, r)
+    cc, dc = _line(c, j, e, 5, 10 + 2 * nh, nh, r)
     kt = (k + dk * u) if k > 0.0 else 0.0
-    return max(k, 0.0) * u, max(kt, 0.0), k, max(cc, 0.0), cc
+    cp = max(cc, 0.0)
+    g = max(cp + dc * r, 0.0) if cc > 0.0 else 0.0
+    return max(k, 0.0) * u, max(kt, 0.0), k, (cp - g) * r, g, cc
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _damper(c, j, e, nh, r):
+    """Damper force ``max(c(r), 0) r`` of element ``e`` at rate ``r``."""
+    cc, _ = _line(c, j, e, 5, 10 + 2 * nh, nh, r)
+    return max(cc, 0.0) * r
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+def _split(c, j, nh, vc):
+    """Bullet's share of the closing speed ``vc`` at contact, when both springs are
+    unloaded: the root of ``Db(r) = Dt(vc - r)`` on ``[0, vc]`` by bisection (both
+    damper forces non-decreasing, so the root is unique; half the speed when
+    neither front has a damper)."""
+    lo = 0.0
+    hi = vc
+    if _damper(c, j, 0, nh, vc) <= 0.0 and _damper(c, j, 1, nh, vc) <= 0.0:
+        return 0.5 * vc
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _damper(c, j, 0, nh, mid) - _damper(c, j, 1, nh, vc - mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
@@ -123,24 +172,25 @@ def _series(c, j, nh, xs, vs, h, ub, ut, rb, rt, gate, floor):
 
     Returns ``F, ub, ut, rb, rt, raw minimum of k and c in contact`` (inf apart).
     """
-    sb, kb, kbr, dcb, cbr = _element(c, j, 0, nh, ub, rb)
-    st, kt, ktr, dct, ctr = _element(c, j, 1, nh, ut, rt)
-    # fronts recovering freely (no force): c u' = -S(u), linearly implicit
-    db = dcb + h * kb
-    dt_ = dct + h * kt
-    ob = -h * sb / db if db > 0.0 else -ub
-    ot = -h * st / dt_ if dt_ > 0.0 else -ut
+    sb, kb, kbr, eb, gb, cbr = _element(c, j, 0, nh, ub, rb)
+    st, kt, ktr, et, gt, ctr = _element(c, j, 1, nh, ut, rt)
+    # fronts recovering freely (no force): D(u') = -S(u), linearly implicit
+    db = gb + h * kb
+    dt_ = gt + h * kt
+    ob = -h * (sb + eb) / db if db > 0.0 else -ub
+    ot = -h * (st + et) / dt_ if dt_ > 0.0 else -ut
     touch = ((xs >= ub + ob + ut + ot) | (floor == -np.inf)) & (xs >= gate)
     # fronts together: the node's linearly implicit step
     d = xs - ub - ut
-    den = dcb + dct + h * (kb + kt)
-    du = (h * (st - sb) + (h * kt + dct) * d) / den if den > 0.0 else 0.5 * d
+    den = gb + gt + h * (kb + kt)
+    q = st - sb + et - eb
+    du = (h * q + (h * kt + gt) * d) / den if den > 0.0 else 0.5 * d
     nb = ub + du
     sbn = sb + kb * du
     stn = st + kt * (d - du)
-    cs = dcb + dct
-    rbn = (stn - sbn + dct * vs) / cs if cs > 0.0 else du / h
-    f = sbn + dcb * rbn if cs > 0.0 else (0.5 * (sbn + stn) if kb + kt > 0.0 else 0.0)
+    cs = gb + gt
+    rbn = (stn - sbn + et - eb + gt * vs) / cs if cs > 0.0 else du / h
+    f = sbn + eb + gb * rbn if cs > 0.0 else (0.5 * (sbn + stn) if kb + kt > 0.0 else 0.0)
     f = max(f, floor)
     raw = min(min(kbr, ktr), min(cbr, ctr))
     return (f if touch else 0.0, nb if touch else ub + ob, (xs - nb) if touch else ut + ot,
@@ -158,10 +208,11 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
         Per set, the bullet's then the target's element: ``LIN_ROWS`` of
         :class:`~crashlpm.models.elements.ElementCoefficients`, then the
         ``H`` hinges of ``hk``, ``hb``, ``hc``, ``hw``.
-    lean : (24, n_sets)
-        The fused path's rows (elements without clamp or cubic term, two
-        hinges): per line of the bullet's k, c, then the target's k, c, its
-        value at zero, first slope, two slope changes and two hinges.
+    lean : (28, n_sets)
+        The fused path's rows (elements without stiffness clamp or cubic
+        term, two hinges): per element (bullet, target) its k line's then its
+        c line's value at zero, first slope, two slope changes and two hinges,
+        then the c line's clamp range.
         Ignored unless ``iopt[I_FUSED]``.
     body : (6, n_sets)
         Rows ``B_*``.
@@ -195,16 +246,17 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
     kc = np.full(ns, np.inf)
     sc = np.empty((6, ns))
     V2, A2, V3, A3, V4, A4 = sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]
-    # sample 0: the dampers' split of the closing speed (their coefficients depend on it)
-    for it in range(5):
-        for j in range(ns):
-            f, nb, nt, r1, r2, raw = _series(coef, j, nh, 0.0, v00[j], dt, 0.0, 0.0,
-                                             rb[j], rt[j], gate, floor)
-            if it < 4:
-                rb[j] = r1
-                rt[j] = r2
-            a[j] = -f * minv[j]
-            kc[j] = min(kc[j], raw)
+    # sample 0: the dampers' split of the closing speed, the one root of the node's
+    # balance with both springs unloaded; the contact force is then either damper's
+    for j in range(ns):
+        r0 = _split(coef, j, nh, v00[j])
+        rb[j] = r0
+        rt[j] = v00[j] - r0
+        f, nb, nt, r1, r2, raw = _series(coef, j, nh, 0.0, v00[j], dt, 0.0, 0.0,
+                                         rb[j], rt[j], gate, floor)
+        f0 = max(_damper(coef, j, 0, nh, r0), floor) if f != 0.0 or raw < np.inf else 0.0
+        a[j] = -f0 * minv[j]
+        kc[j] = min(kc[j], raw)
     h = 0.5 * dt * dt
     hd = 0.5 * dt
     s6 = dt / 6.0
@@ -216,13 +268,14 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
     L6, L7, L8, L9, L10, L11 = lean[6], lean[7], lean[8], lean[9], lean[10], lean[11]
     L12, L13, L14, L15, L16, L17 = lean[12], lean[13], lean[14], lean[15], lean[16], lean[17]
     L18, L19, L20, L21, L22, L23 = lean[18], lean[19], lean[20], lean[21], lean[22], lean[23]
+    L24, L25, L26, L27 = lean[24], lean[25], lean[26], lean[27]
     # the fused passes' element quantities, one allocation each (distinct objects)
-    SB = np.empty(ns)
+    PB = np.empty(ns)
     KB = np.empty(ns)
-    CB = np.empty(ns)
-    ST = np.empty(ns)
+    GB = np.empty(ns)
+    PT = np.empty(ns)
     KT = np.empty(ns)
-    CT = np.empty(ns)
+    GT = np.empty(ns)
     RW = np.empty(ns)
     xmax, ubmax, utmax = track[T_XMAX], track[T_UBMAX], track[T_UTMAX]
     rbmax, rtmax = track[T_RBMAX], track[T_RTMAX]
@@ -232,24 +285,33 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
             # few enough arrays for LLVM to vectorise it (see the module docstring)
             for j in range(ns):
                 uj = ub[j]
+                rj = rb[j]
                 k_, dk = _lean2(uj, L0[j], L1[j], L2[j], L3[j], L4[j], L5[j])
-                c_, _ = _lean2(rb[j], L6[j], L7[j], L8[j], L9[j], L10[j], L11[j])
-                SB[j] = max(k_, 0.0) * uj
+                c_, dc = _lean2c(rj, L6[j], L7[j], L8[j], L9[j], L10[j], L11[j], L12[j],
+                                 L13[j])
+                cp = max(c_, 0.0)
+                g = max(cp + dc * rj, 0.0) if c_ > 0.0 else 0.0
+                # spring force plus the damper's offset: all the node pass needs of them
+                PB[j] = max(k_, 0.0) * uj + (cp - g) * rj
                 KB[j] = max((k_ + dk * uj) if k_ > 0.0 else 0.0, 0.0)
-                CB[j] = max(c_, 0.0)
+                GB[j] = g
                 RW[j] = min(k_, c_)
                 ubmax[j] = max(ubmax[j], uj)
-                rbmax[j] = max(rbmax[j], rb[j])
+                rbmax[j] = max(rbmax[j], rj)
             for j in range(ns):
                 uj = ut[j]
-                k_, dk = _lean2(uj, L12[j], L13[j], L14[j], L15[j], L16[j], L17[j])
-                c_, _ = _lean2(rt[j], L18[j], L19[j], L20[j], L21[j], L22[j], L23[j])
-                ST[j] = max(k_, 0.0) * uj
+                rj = rt[j]
+                k_, dk = _lean2(uj, L14[j], L15[j], L16[j], L17[j], L18[j], L19[j])
+                c_, dc = _lean2c(rj, L20[j], L21[j], L22[j], L23[j], L24[j], L25[j], L26[j],
+                                 L27[j])
+                cp = max(c_, 0.0)
+                g = max(cp + dc * rj, 0.0) if c_ > 0.0 else 0.0
+                PT[j] = max(k_, 0.0) * uj + (cp - g) * rj
                 KT[j] = max((k_ + dk * uj) if k_ > 0.0 else 0.0, 0.0)
-                CT[j] = max(c_, 0.0)
+                GT[j] = g
                 RW[j] = min(RW[j], min(k_, c_))
                 utmax[j] = max(utmax[j], uj)
-                rtmax[j] = max(rtmax[j], rt[j])
+                rtmax[j] = max(rtmax[j], rj)
             for j in range(ns):
                 xj = x[j]
                 vj = v[j]
@@ -258,33 +320,35 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
                 vs = vj + aj * dt
                 uj = ub[j]
                 tj = ut[j]
-                sb = SB[j]
+                pbe = PB[j]
                 kb = KB[j]
-                st = ST[j]
+                pte = PT[j]
                 kt = KT[j]
-                dcb = CB[j]
-                dct = CT[j]
-                db = dcb + dt * kb
-                dd = dct + dt * kt
+                gb = GB[j]
+                gt = GT[j]
+                db = gb + dt * kb
+                dd = gt + dt * kt
+                den = db + dd
+                cs = gb + gt
                 pb = db if db > 0.0 else 1.0
                 pd = dd if dd > 0.0 else 1.0
-                r2 = dt / (pb * pd)
-                ob = -sb * pd * r2 if db > 0.0 else -uj
-                ot = -st * pb * r2 if dd > 0.0 else -tj
-                touch = ((xs >= uj + ob + tj + ot) | ninf) & (xs >= gate)
-                d = xs - uj - tj
-                den = dcb + dct + dt * (kb + kt)
-                cs = dcb + dct
                 pn = den if den > 0.0 else 1.0
                 pc = cs if cs > 0.0 else 1.0
-                r3 = 1.0 / (pn * pc)
-                du = (dt * (st - sb) + (dt * kt + dct) * d) * pc * r3 if den > 0.0 else 0.5 * d
+                # one division for the four denominators
+                pbd = pb * pd
+                pnc = pn * pc
+                r4 = 1.0 / (pbd * pnc)
+                ob = -dt * pbe * pd * pnc * r4 if db > 0.0 else -uj
+                ot = -dt * pte * pb * pnc * r4 if dd > 0.0 else -tj
+                touch = ((xs >= uj + ob + tj + ot) | ninf) & (xs >= gate)
+                d = xs - uj - tj
+                q = pte - pbe
+                du = (dt * q + (dt * kt + gt) * d) * pbd * pc * r4 if den > 0.0 else 0.5 * d
                 nb = uj + du
-                sbn = sb + kb * du
-                stn = st + kt * (d - du)
-                rbn = (stn - sbn + dct * vs) * pn * r3 if cs > 0.0 else du * rdt
-                f = sbn + dcb * rbn if cs > 0.0 else (0.5 * (sbn + stn) if kb + kt > 0.0
-                                                      else 0.0)
+                fb = pbe + kb * du
+                ft = pte + kt * (d - du)
+                rbn = (ft - fb + gt * vs) * pbd * pn * r4 if cs > 0.0 else du * rdt
+                f = fb + gb * rbn if cs > 0.0 else (0.5 * (fb + ft) if kb + kt > 0.0 else 0.0)
                 f = max(f, floor) if touch else 0.0
                 raw = RW[j] if touch else np.inf
                 an = -f * minv[j]
@@ -417,26 +481,32 @@ def pack_elements(cb, ct) -> np.ndarray:
 
 
 def _leanable(a) -> bool:
-    """No clamp, no cubic term, at most two hinges: the fused path's elements."""
+    """No stiffness clamp, no cubic term, at most two hinges: the fused path's elements
+    (the damping line may be clamped)."""
     lin = a.lin
     return (a.hk.shape[0] <= 2 and not lin[2].any() and not lin[7].any()
-            and bool(np.isneginf(lin[3]).all() and np.isposinf(lin[4]).all()
-                     and np.isneginf(lin[8]).all() and np.isposinf(lin[9]).all()))
+            and bool(np.isneginf(lin[3]).all() and np.isposinf(lin[4]).all()))
+
+
+#: rows of the fused path's ``lean`` per element: stiffness line 6, damping line 8
+_LEAN_ROWS = 14
 
 
 def pack_lean(cb, ct) -> np.ndarray:
-    """``(24, n_sets)`` rows of the fused path (see :func:`tv_kernel`)."""
+    """``(28, n_sets)`` rows of the fused path (see :func:`tv_kernel`)."""
     ns = cb.n_sets
-    out = np.zeros((24, ns))
+    out = np.zeros((2 * _LEAN_ROWS, ns))
     for e, a in enumerate((cb, ct)):
         q = a.hk.shape[0]
         for ln, (r, hd, hb) in enumerate(((0, a.hk, a.hb), (5, a.hc, a.hw))):
-            row = 12 * e + 6 * ln
+            row = _LEAN_ROWS * e + 6 * ln
             out[row] = a.lin[r]
             out[row + 1] = a.lin[r + 1]
             out[row + 2:row + 2 + q] = hd
             out[row + 4:row + 4 + q] = hb
             out[row + 4 + q:row + 6] = np.inf
+        out[_LEAN_ROWS * e + 12] = a.lin[8]
+        out[_LEAN_ROWS * e + 13] = a.lin[9]
     return out
 
 
@@ -447,7 +517,7 @@ def run_two_vehicle(cb, ct, body, ref, wts, *, scheme: int, gate: float, floor: 
     coef = pack_elements(cb, ct)
     ns = coef.shape[0]
     fused = int(scheme != RK4 and _leanable(cb) and _leanable(ct))
-    lean = pack_lean(cb, ct) if fused else np.zeros((24, ns))
+    lean = pack_lean(cb, ct) if fused else np.zeros((2 * _LEAN_ROWS, ns))
     out = np.zeros((6, n if store else 1, ns))
     terms = np.zeros((2, 4, ns))
     track = np.zeros((6, ns))

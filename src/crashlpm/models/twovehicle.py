@@ -46,6 +46,7 @@ import numpy as np
 
 from ..errors import InputError
 from .base import Model, Prepared
+from .damper import monotone_damping
 from .elements import Element
 from .kelvin import contact_limits
 from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
@@ -143,8 +144,9 @@ class TwoVehicleModel(Model):
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nb = len(self.bullet.specs)
-        cb = self.bullet.coefficients(P[:, :nb], extrapolation=extrapolation)
-        ct = self.target.coefficients(P[:, nb:], extrapolation=extrapolation)
+        # both damper forces non-decreasing in rate: the node's balance has one root
+        cb = monotone_damping(self.bullet.coefficients(P[:, :nb], extrapolation=extrapolation))
+        ct = monotone_damping(self.target.coefficients(P[:, nb:], extrapolation=extrapolation))
         v2 = np.zeros(ns) if v2 is None else v2
         closing = v1 + v2
         if (closing <= 0).any():

@@ -1,0 +1,141 @@
+"""Two-vehicle model: damper forces non-decreasing in rate make the series node unique.
+
+The seed's published lines (Munyazikwiye et al. 2017a, a Caravan into a Neon)
+have damping coefficients that fall so steeply that the force ``c(v) v``
+falls with the rate; crashlpm limits them (crashlpm.models.damper). Checked
+here: the rule itself, the uniqueness of the node's rate, convergence in
+the step, and an independent solution (scipy solve_ivp, the node as an
+algebraic constraint solved by a bracketed root at every evaluation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from crashlpm.models import get_model
+from crashlpm.models.damper import monotone_damping
+
+M1, M2 = 2059.5, 1378.0
+V1, V2 = 56.5 / 3.6, 55.9 / 3.6
+#: Munyazikwiye et al. 2017a's lines: bullet 42 kN s/m at rest, 3.1 kN s/m at 11.7 m/s
+PW = {"bk1": 1.3e5, "bk2": 2.5e5, "bk3": 1.5e5, "bk4": 6.5e5, "bx1": 0.3, "bx2": 0.6,
+      "bx3": 0.9, "bc1": 4.2e4, "bc2": 1.8e4, "bc3": 3.1e3, "bc4": 2.7e3, "bv1": 10.6,
+      "bv2": 11.7, "bv3": 31.2,
+      "tk1": 1.5e4, "tk2": 3.5e4, "tk3": 4.2e5, "tk4": 5.2e5, "tx1": 0.3, "tx2": 0.6,
+      "tx3": 0.9, "tc1": 6.4e5, "tc2": 7.4e4, "tc3": 3.3e3, "tc4": 860.0, "tv1": 1.9,
+      "tv2": 14.7, "tv3": 31.2}
+
+
+def _coefficients(params, extrapolation="linear"):
+    model = get_model("two-vehicle")
+    P = model.matrix(params)
+    nb = len(model.bullet.specs)
+    return (model.bullet.coefficients(P[:, :nb], extrapolation=extrapolation),
+            model.target.coefficients(P[:, nb:], extrapolation=extrapolation))
+
+
+@pytest.mark.parametrize("extrapolation", ["linear", "hold"])
+def test_damper_force_never_falls_and_a_rising_line_is_unchanged(extrapolation):
+    rng = np.random.default_rng(3)
+    model = get_model("two-vehicle")
+    el = model.bullet
+    v = np.linspace(-10.0, 120.0, 13001)
+    base = model.vector(model.typical())[:len(el.specs)]
+    for _ in range(40):
+        cols = base.copy()
+        names = el.names
+        # damping points in any order of size (falling lines included), speeds sorted
+        ci = [i for i, s in enumerate(names) if s.startswith("bc")]
+        cols[ci] = rng.uniform(0.0, 1e5, len(ci))
+        vi = [i for i, s in enumerate(names) if s.startswith("bv")]
+        cols[vi] = np.sort(rng.uniform(0.5, 40.0, len(vi)))
+        raw = el.coefficients(cols[None], extrapolation=extrapolation)
+        got = monotone_damping(raw)
+        force = got.damping(v) * v
+        assert np.all(np.diff(force) >= -1e-9 * np.max(np.abs(force)))
+        assert np.all(got.damping(v) >= 0.0)
+        # the line through the first point is kept: the force at zero rate is zero and
+        # its first slope is the raw coefficient at rest
+        assert got.damping(0.0) == pytest.approx(raw.damping(0.0), rel=1e-12)
+    # a line that rises everywhere (from zero rate on) is left as it is
+    rising = dict(PW, bc1=1e4, bc2=2e4, bc3=3e4, bc4=3.5e4)
+    cb, _ = _coefficients(rising)
+    w = np.linspace(0.0, 80.0, 801)
+    np.testing.assert_array_equal(monotone_damping(cb).damping(w), cb.damping(w))
+
+
+def test_the_published_lines_would_have_several_node_rates_and_now_have_one():
+    """At contact (springs unloaded) the node's rate r solves Db(r) = Dt(vc - r)."""
+    cb, ct = _coefficients(PW)
+    vc = V1 + V2
+    r = np.linspace(0.0, vc, 20001)
+
+    def roots(b, t):
+        g = b.damping(r) * r - t.damping(vc - r) * (vc - r)
+        return int(np.sum(np.sign(g[1:]) != np.sign(g[:-1])))
+
+    assert roots(cb, ct) == 5
+    assert roots(monotone_damping(cb), monotone_damping(ct)) == 1
+
+
+def _run(dt, params=PW, contact="compression", t_end=0.2):
+    t = np.arange(round(t_end / dt) + 1) * dt
+    r = get_model("two-vehicle", contact=contact).simulate(
+        params, mass_kg=M1, speed_mps=V1, mass2_kg=M2, speed2_mps=V2, time=t)
+    return t, r
+
+
+def test_mutual_crush_and_peak_converge_with_the_step():
+    got = {}
+    for dt in (8e-5, 4e-5, 2e-5):
+        _, r = _run(dt)
+        got[dt] = (r.max_crush_m, float(np.max(np.abs(r.bodies[0].a))))
+    cm = [c for c, _ in got.values()]
+    peak = [p for _, p in got.values()]
+    assert max(cm) - min(cm) < 2e-3
+    assert (max(peak) - min(peak)) / max(peak) < 0.02
+    assert 0.5 < cm[-1] < 1.6   # the cars did crush each other
+
+
+@pytest.mark.slow
+def test_node_as_an_algebraic_constraint_with_solve_ivp():
+    """Independent DAE solution: state (alpha, alpha', ub); at every evaluation the
+    node's rate is the bracketed root of Sb(ub) + Db(r) = St(alpha - ub) + Dt(alpha' - r)
+    (unique: both damper forces non-decreasing)."""
+    cb, ct = monotone_damping(_coefficients(PW)[0]), monotone_damping(_coefficients(PW)[1])
+    me = M1 * M2 / (M1 + M2)
+
+    def spring(c, u):
+        return float(c.stiffness(u)[()] * u)
+
+    def damper(c, r):
+        return float(c.damping(r)[()] * r)
+
+    def node_rate(alpha, dalpha, ub):
+        q = spring(ct, alpha - ub) - spring(cb, ub)
+        g = lambda r: damper(cb, r) - damper(ct, dalpha - r) - q  # noqa: E731
+        lo, hi = -50.0, 50.0 + abs(dalpha)
+        return brentq(g, lo, hi, xtol=1e-13, rtol=1e-14)
+
+    def rhs(_, y):
+        alpha, dalpha, ub = y
+        r = node_rate(alpha, dalpha, ub)
+        f = spring(cb, ub) + damper(cb, r)
+        return [dalpha, -f / me, r]
+
+    # bilateral contact: the node stays closed, the DAE holds over the whole run
+    dt = 2e-5
+    t, res = _run(dt, contact="bilateral", t_end=0.1)
+    sol = solve_ivp(rhs, (0.0, t[-1]), [0.0, V1 + V2, 0.0], method="LSODA", t_eval=t,
+                    rtol=1e-9, atol=1e-11)
+    assert sol.success
+    b = res.bodies[0]
+    alpha, ub = b.extra["total_crush_m"], b.extra["crush_m"]
+    assert np.max(np.abs(alpha - sol.y[0])) < 1e-3
+    assert np.max(np.abs(ub - sol.y[2])) < 2e-3
+    # contact force: within 2 % of its peak
+    force = -me * np.gradient(sol.y[1], t)
+    assert np.max(np.abs(b.force[5:-5] - force[5:-5])) < 0.02 * np.max(b.force)
