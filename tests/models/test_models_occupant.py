@@ -37,12 +37,14 @@ def test_restraint_acts_only_once_the_slack_is_taken_up(rule):
     assert first > 10
     np.testing.assert_allclose(occ.v[:first], V0, atol=1e-9)
     assert (occ.force[engaged] >= 0).all() and occ.force[first] > 0
-    spring = occ.force[first] - P["rc"] * (occ.v[first] - veh.v[first])
     if rule == "offset":
-        # the belt stretches by s - slack: its spring force starts from (almost) zero
-        assert spring == pytest.approx(P["rk"] * (s[first] - slack), rel=1e-9)
+        # the belt stretches by s - slack: its force starts from (almost) zero, the
+        # damper's part limited to the spring's (continuous at engagement)
+        spring = P["rk"] * (s[first] - slack)
         assert spring < 0.05 * P["rk"] * slack
+        assert occ.force[first] == pytest.approx(2.0 * spring, rel=1e-9)
     else:
+        spring = occ.force[first] - P["rc"] * (occ.v[first] - veh.v[first])
         # the seed's printed form kr * s: a jump of kr * slack at engagement
         assert spring == pytest.approx(P["rk"] * s[first], rel=1e-9)
         assert spring >= P["rk"] * slack

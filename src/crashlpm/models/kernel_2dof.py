@@ -8,6 +8,14 @@ element 2 acting on the relative displacement ``s = x2 - x1``::
     m2 x2'' = -F2             F2 = k2(d) d + c2(s') s'        (s >= slack)
                               d = s - shift
 
+A restraint that engages after its slack with the offset rule (``shift =
+slack``) and a belt that only pulls has its damper force limited to its spring force,
+``|c2(s') s'| <= k2(d) d``: the force is continuous at engagement (zero when
+the slack is taken up) and grows in with the stretch, like contact damping
+proportional to the deformation (Hunt and Crossley 1975), instead of
+stepping to ``c2 s'`` within one sample. Once the belt is loaded (``k2 d >=
+|c2 s'|``) it is the Kelvin element.
+
 ``slack``/``shift`` (per set, ``body`` rows 6 and 7) give the restraint
 slack of Munyazikwiye, Karimi and Robbersmyr 2017 Eq 5 (``shift = slack``:
 the belt stretches by ``s - slack`` once the slack is taken up; ``shift =
@@ -115,7 +123,13 @@ def _accel(X1, V1, X2, V2, A1, A2, F1, F2, lin, hk, hb, hc, hw, lin2, hk2, hb2, 
         c = C[j]
         engaged = d + body[7, j] >= body[6, j]
         track[1, j] = min(track[1, j], min(k, c) if engaged else np.inf)
-        f = max(k, 0.0) * d + max(c, 0.0) * SD[j]
+        fs = max(k, 0.0) * d
+        fd = max(c, 0.0) * SD[j]
+        # a restraint that engages after its slack (shift == slack): the damper's force
+        # grows in with the stretch, limited to the spring's, so the force starts from 0
+        lim = (body[7, j] == body[6, j]) & (body[6, j] > -np.inf) & (floor2 > -np.inf)
+        fd = min(max(fd, -fs), fs) if lim else fd
+        f = fs + fd
         f2 = max(f, floor2) if engaged else 0.0
         F2[j] = f2
         A1[j] = (f2 - F1[j]) * body[0, j]

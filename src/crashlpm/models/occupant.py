@@ -38,7 +38,9 @@ compiled rule in :mod:`crashlpm.models.kernel_2dof`.
 
 Options: ``slack_m`` (delta, m, default 0; ``"fit"`` makes it the
 parameter ``delta``, fitted with the others); ``slack_rule="offset"`` (the
-belt stretches by ``s - delta``: the force starts from zero, default) or
+belt stretches by ``s - delta``: the force starts from zero, default; its
+damper force is limited to its spring force, so it grows in with the stretch,
+see :mod:`crashlpm.models.kernel_2dof`) or
 ``"seed"`` (the printed form ``kr s`` of the 2017 paper once ``s >=
 delta``: a jump of ``kr delta`` at engagement); ``contact="compression"``
 (the barrier only pushes and the restraint only pulls, default) or
