@@ -141,28 +141,40 @@ def _element(c, j, e, nh, u, r):
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
 def _damper(c, j, e, nh, r):
-    """Damper force ``max(c(r), 0) r`` of element ``e`` at rate ``r``."""
-    cc, _ = _line(c, j, e, 5, 10 + 2 * nh, nh, r)
-    return max(cc, 0.0) * r
+    """Damper force ``max(c(r), 0) r`` of element ``e`` at rate ``r`` and its slope."""
+    cc, dc = _line(c, j, e, 5, 10 + 2 * nh, nh, r)
+    return (max(cc, 0.0) * r, max(cc + dc * r, 0.0)) if cc > 0.0 else (0.0, 0.0)
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _split(c, j, nh, vc):
     """Bullet's share of the closing speed ``vc`` at contact, when both springs are
-    unloaded: the root of ``Db(r) = Dt(vc - r)`` on ``[0, vc]`` by bisection (both
-    damper forces non-decreasing, so the root is unique; half the speed when
-    neither front has a damper)."""
+    unloaded: the root of ``Db(r) = Dt(vc - r)`` on ``[0, vc]`` (both damper forces
+    non-decreasing, so the root is unique; half the speed when neither front has a
+    damper). Newton's steps kept inside the bracket, bisection where a step leaves it."""
     lo = 0.0
     hi = vc
-    if _damper(c, j, 0, nh, vc) <= 0.0 and _damper(c, j, 1, nh, vc) <= 0.0:
+    fb, _ = _damper(c, j, 0, nh, vc)
+    ft, _ = _damper(c, j, 1, nh, vc)
+    if fb <= 0.0 and ft <= 0.0:
         return 0.5 * vc
+    r = 0.5 * vc
     for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if _damper(c, j, 0, nh, mid) - _damper(c, j, 1, nh, vc - mid) < 0.0:
-            lo = mid
+        fb, gb = _damper(c, j, 0, nh, r)
+        ft, gt = _damper(c, j, 1, nh, vc - r)
+        g = fb - ft
+        if g < 0.0:
+            lo = r
         else:
-            hi = mid
-    return 0.5 * (lo + hi)
+            hi = r
+        slope = gb + gt
+        nr = r - g / slope if slope > 0.0 else 0.5 * (lo + hi)
+        if not (lo < nr < hi):
+            nr = 0.5 * (lo + hi)
+        if abs(nr - r) <= 1e-14 * vc or hi - lo <= 1e-14 * vc:
+            return nr
+        r = nr
+    return r
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
@@ -254,7 +266,8 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
         rt[j] = v00[j] - r0
         f, nb, nt, r1, r2, raw = _series(coef, j, nh, 0.0, v00[j], dt, 0.0, 0.0,
                                          rb[j], rt[j], gate, floor)
-        f0 = max(_damper(coef, j, 0, nh, r0), floor) if f != 0.0 or raw < np.inf else 0.0
+        d0, _ = _damper(coef, j, 0, nh, r0)
+        f0 = max(d0, floor) if f != 0.0 or raw < np.inf else 0.0
         a[j] = -f0 * minv[j]
         kc[j] = min(kc[j], raw)
     h = 0.5 * dt * dt
@@ -410,9 +423,23 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
                         A4[j] = an
         # -- objective terms, running maxima, stored response ---------------------------
         t = i * dt
+        w0 = wts[0, i]
+        w1 = wts[1, i]
+        if nterm != 4 and w0 != 0.0 and w1 != 0.0:
+            # both cars' sums w |da| in one pass (calibration's objective)
+            ar0 = ref[0, 2, i]
+            ar1 = ref[1, 2, i]
+            ta0 = terms[0, 0]
+            ta1 = terms[1, 0]
+            gb_ = body[B_GB]
+            gt_ = body[B_GT]
+            for j in range(ns):
+                aj = a[j]
+                ta0[j] += w0 * abs(ar0 - gb_[j] * aj)
+                ta1[j] += w1 * abs(ar1 - gt_[j] * aj)
         for b in range(2):
             w = wts[b, i]
-            if w == 0.0:
+            if w == 0.0 or (nterm != 4 and w0 != 0.0 and w1 != 0.0):
                 continue
             xr = ref[b, 0, i]
             vr = ref[b, 1, i]
