@@ -93,3 +93,20 @@ def test_v07292_two_vehicle_fit_conserves_momentum(v07292, tmp_path, capsys):
     np.testing.assert_allclose(p, p[0], rtol=0, atol=1e-9 * m1 * b.v[0])
     dv1, dv2 = d["metrics_model"]["delta_v_mps"], d["metrics_model2"]["delta_v_mps"]
     assert m1 * dv1 == pytest.approx(m2 * dv2, rel=1e-6)
+    # simulate and predict of the fit give its own metrics at the calibration test, whatever
+    # their run length: the rebound and restitution are taken where the fronts part
+    import crashlpm
+    from crashlpm.analysis import run_metrics
+
+    fit = crashlpm.load_fit(out)
+    mm, mm2 = d["metrics_model"], d["metrics_model2"]
+    for run in (fit.simulate(), fit.simulate(duration_s=2.0 * fit.default_duration_s())):
+        got, got2 = run_metrics(run)
+        assert got["rebound_velocity_mps"] == pytest.approx(mm["rebound_velocity_mps"], abs=0.01)
+        assert got2["rebound_velocity_mps"] == pytest.approx(mm2["rebound_velocity_mps"],
+                                                             abs=0.01)
+        assert got["restitution"] == pytest.approx(mm["restitution"], abs=1e-3)
+    row = fit.predict(speeds_kmh=[113.4]).rows[0]
+    assert row.metrics["rebound_velocity_mps"] == pytest.approx(mm["rebound_velocity_mps"],
+                                                                abs=0.01)
+    assert row.metrics["max_crush_m"] == pytest.approx(mm["max_crush_m"], abs=1e-3)

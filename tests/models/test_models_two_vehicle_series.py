@@ -118,3 +118,25 @@ def test_momentum_to_round_off_with_a_parked_target(scheme):
     assert np.max(np.abs(p - M1 * V1)) < 1e-12 * M1 * V1
     # the parked target is pushed backward: negative in its own frame
     assert tg.v[0] == 0.0 and tg.v[-1] < -5.0
+
+
+def test_rebound_and_restitution_do_not_depend_on_the_run_length():
+    """Fronts that still touch at the end of a run: the run is continued to where they
+    part, so a short run and a long one give one rebound (and say so)."""
+    from crashlpm.analysis import run_metrics
+
+    model = get_model("two-vehicle", variant="linear")
+    p = {"bk": 3e5, "bc": 3e4, "tk": 3e5, "tc": 3e4}
+    got = {}
+    for dur in (0.15, 0.6):
+        r = model.simulate(p, mass_kg=M1, speed_mps=15.0, mass2_kg=M2, speed2_mps=0.0,
+                           duration=dur, dt=1e-4)
+        got[dur] = run_metrics(r), r.bodies[0].force[-1]
+    (short, f_short), (long, f_long) = got[0.15], got[0.6]
+    assert f_short > 1e4 and f_long == 0.0       # still in contact at 0.15 s, apart at 0.6
+    for a, b in zip(short, long):
+        for k in ("rebound_velocity_mps", "delta_v_mps", "restitution"):
+            assert a[k] == pytest.approx(b[k], rel=1e-9)
+    assert any("the fronts part at" in n for n in short[0]["notes"])
+    # momentum: M1 dv1 = M2 dv2 at separation
+    assert M1 * short[0]["delta_v_mps"] == pytest.approx(M2 * short[1]["delta_v_mps"], rel=1e-9)

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..io.test import ChannelInfo, CrashTest
 
 __all__ = ["own_speed", "PairMetrics", "pair_metrics", "run_metrics", "barrier_force",
-           "barrier_metrics"]
+           "barrier_metrics", "register_rule_runner"]
 
 
 # -- two vehicles front to front --------------------------------------------------------
@@ -83,8 +83,37 @@ class PairMetrics:
                 "warnings": list(self.warnings)}
 
 
+#: a model's fronts that still touch after tm: their contact has ended, for the rebound
+#: and restitution, where its force first falls below this share of its peak
+CONTACT_END_SHARE = 0.01
+
+
+def _separation(t, tm: float, force) -> tuple[int, str | None]:
+    """Sample of a model run at which the fronts part (the contact force first <= 0 at or
+    after ``tm``) and None; or, where they never part within the run, the first sample
+    after ``tm`` whose force is below :data:`CONTACT_END_SHARE` of its peak (the last
+    sample if none) and a note saying so. The rebound then does not depend on how long
+    the run goes on past the end of contact."""
+    f = np.asarray(force, dtype=float)
+    after = np.flatnonzero(t - t[0] >= tm)
+    if after.size == 0:
+        return t.size - 1, None
+    apart = after[f[after] <= 0.0]
+    if apart.size:
+        return int(apart[0]), None
+    peak = float(np.max(f))
+    low = after[f[after] <= CONTACT_END_SHARE * peak]
+    j = int(low[0]) if low.size else t.size - 1
+    note = (f"separation not reached within the run: the fronts still carry "
+            f"{f[-1]:.3g} N at {t[-1] - t[0]:.4g} s ({100 * f[-1] / peak:.2g} % of the "
+            f"{peak:.4g} N peak); rebound and restitution are taken at "
+            f"{t[j] - t[0]:.4g} s, where the contact force first fell below "
+            f"{100 * CONTACT_END_SHARE:g} % of its peak")
+    return j, note
+
+
 def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
-                 shares=None) -> PairMetrics:
+                 shares=None, force=None) -> PairMetrics:
     """:class:`PairMetrics` of two cars' accelerations from contact (``t[0] = 0``).
 
     Parameters
@@ -101,6 +130,10 @@ def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
         For the momentum check ``M1 dv1 / (M2 dv2)``.
     shares : (array, array), optional
         Each car's own crush (a model's), reported at ``tm``.
+    force : array_like, optional
+        A model's contact force (N, positive in compression): the cars part
+        where it first returns to zero after ``tm`` (see :func:`_separation`),
+        instead of at the record's most negative closing speed.
     """
     from ..metrics import pulse_metrics
     from ..metrics.kinematics import mutual_crush
@@ -122,6 +155,14 @@ def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
     mc = mutual_crush(t, vel[0] + vel[1], disp[0] + disp[1])
     js = int(np.searchsorted(t, t[0] + mc.separation_time_s - 1e-12))
     js = min(js, t.size - 1)
+    if force is not None and math.isfinite(mc.time_of_max_crush_s):
+        from dataclasses import replace
+
+        js, note = _separation(t, mc.time_of_max_crush_s, force)
+        vs = float(vel[0][js] + vel[1][js])
+        mc = replace(mc, separation_time_s=float(t[js] - t[0]),
+                     separation_speed_mps=min(0.0, vs),
+                     notes=mc.notes + ((note,) if note else ()))
     out = []
     for b, (m, v, v0) in enumerate(zip(own, vel, (v1, v2))):
         d = {k: m[k] for k in _OWN_KEYS if k in m}
@@ -158,6 +199,67 @@ def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
                        warnings=tuple(warn))
 
 
+#: runners of the extrapolation rules above the engine's own (``linear``, ``hold``):
+#: ``rule -> f(model, params, *, extrapolation, **run) -> SimulationResult``, registered
+#: by the layer that defines the rule (crashlpm.calibrate.rules)
+_RULE_RUNNERS: dict[str, Any] = {}
+
+
+def register_rule_runner(rule: str, runner) -> None:
+    """Let :func:`run_metrics` continue runs made under ``rule`` (see :data:`_RULE_RUNNERS`)."""
+    _RULE_RUNNERS[rule] = runner
+
+
+#: how long a two-vehicle run is continued to find where the fronts part, s
+SEPARATION_SEARCH_S = 2.0
+#: keys that depend on where the fronts part
+_PARTING_KEYS = ("rebound_velocity_mps", "delta_v_mps", "restitution")
+
+
+def _parted(result, pm: PairMetrics) -> list[dict]:
+    """Each car's metrics of a two-vehicle run, with rebound, delta-V and restitution
+    where the fronts part: when they still touch at the run's end, the same run is
+    continued (doubling its length, up to :data:`SEPARATION_SEARCH_S`) until they do,
+    so that the fit, ``simulate`` and ``predict`` (runs of different lengths) give
+    one value; where they never part, the note of :func:`_separation` says so."""
+    out = [dict(pm.bullet), dict(pm.target)]
+    if not any("separation not reached" in n for n in pm.mutual.notes):
+        return out
+    from ..models import get_model
+
+    b, tg = result.bodies
+    model = get_model(result.model, **(result.options or {}))
+    t_end = float(result.t[-1] - result.t[0])
+    while t_end < SEPARATION_SEARCH_S:
+        t_end = min(2.0 * t_end, SEPARATION_SEARCH_S)
+        n = round(t_end / result.dt_s) + 1
+        how = {"mass_kg": b.mass_kg, "speed_mps": b.speed_mps, "mass2_kg": tg.mass_kg,
+               "speed2_mps": tg.speed_mps, "time": np.arange(n) * result.dt_s,
+               "scheme": result.scheme, "step_check": "flag"}
+        rule = result.extrapolation
+        if rule in _RULE_RUNNERS:
+            run = _RULE_RUNNERS[rule](model, result.parameters, extrapolation=rule, **how)
+        elif rule in ("linear", "hold"):
+            run = model.simulate(result.parameters, extrapolation=rule, **how)
+        else:
+            break
+        if run.nonfinite or run.diverged:
+            break
+        rb, rt = run.bodies
+        longer = pair_metrics(run.t, rb.a, rt.a, v1=rb.speed_mps, v2=rt.speed_mps,
+                              force=rb.force)
+        if not any("separation not reached" in x for x in longer.mutual.notes):
+            note = (f"the fronts part at {longer.mutual.separation_time_s:.4g} s, after "
+                    f"the end of the run ({float(result.t[-1] - result.t[0]):.4g} s): "
+                    "rebound and restitution from the same run continued to separation")
+            for d, e in zip(out, (longer.bullet, longer.target)):
+                d.update({k: e[k] for k in _PARTING_KEYS})
+                d["notes"] = [x for x in d.get("notes", ())
+                              if "separation not reached" not in x] + [note]
+            return out
+    return out
+
+
 def run_metrics(result) -> list[dict]:
     """Metric keys of each body of a model run (a
     :class:`~crashlpm.models.results.SimulationResult`): the two-vehicle
@@ -171,8 +273,9 @@ def run_metrics(result) -> list[dict]:
     if result.model == "two-vehicle":
         b, tg = bodies
         pm = pair_metrics(result.t, b.a, tg.a, v1=b.speed_mps, v2=tg.speed_mps,
-                          shares=(b.extra.get("crush_m"), tg.extra.get("crush_m")))
-        return [pm.bullet, pm.target]
+                          shares=(b.extra.get("crush_m"), tg.extra.get("crush_m")),
+                          force=b.force)
+        return _parted(result, pm)
     # one mass on its barrier element: its force is the barrier's (permanent crush, peak)
     one = ({"x": bodies[0].x, "force_n": bodies[0].force}
            if len(bodies) == 1 and bodies[0].force is not None else {})

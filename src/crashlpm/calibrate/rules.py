@@ -286,3 +286,13 @@ def simulate_with_rule(model, params: Mapping[str, float], *,
     res = engine.simulate(ep, extrapolation=erule, **run)
     return replace(res, model=model.name, options=model.options(),
                    parameters=model.as_dict(model.vector(params)), extrapolation=extrapolation)
+
+
+def _register() -> None:
+    # a two-vehicle run's metrics continue the run to where the fronts part, under its rule
+    from ..analysis.runs import register_rule_runner
+
+    register_rule_runner("linear-floor", simulate_with_rule)
+
+
+_register()
