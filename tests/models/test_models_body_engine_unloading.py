@@ -135,3 +135,29 @@ def test_unloading_parameters_are_checked():
     m = get_model("body-engine", variant="linear")
     with pytest.raises(ValueError, match="eku_ratio"):
         m.simulate({**CUT, "eku_ratio": 0.5}, mass_kg=M, speed_mps=V0, duration=0.01)
+
+
+def test_one_permanent_set_for_the_search_the_polish_and_the_report():
+    """With a damper on the front the spring's own set xm - Sm/ku is not where the front
+    leaves the barrier (it still carries the damper's pull c|v| there); the search's
+    value, the least-squares polish's and the report's are one: the body's crush when
+    the front force first returns to zero."""
+    from crashlpm.calibrate.problem import permanent_crush_rows
+    from crashlpm.models import Reference
+
+    p = {**CUT, "c": 3.0e4, "mk": 3.0e5, "mc": 3.0e3}
+    m = get_model("body-engine", variant="linear")
+    t = np.arange(4001) * 1e-4
+    z = np.zeros((2, t.size))
+    ref = Reference.from_arrays(t, a=z, v=z, x=z, window=(0.0, 0.4))
+    terms = m.objective(m.vector(p)[None], ref, mass_kg=M, speed_mps=V0, scheme="verlet")
+    r = m.simulate(p, mass_kg=M, speed_mps=V0, time=t, scheme="verlet")
+    b = r.bodies[0]
+    report = run_metrics(r)[0]["permanent_crush_m"]
+    polish = permanent_crush_rows(b.x[None], b.force[None])[0]
+    search = terms.permanent_set_m[0]
+    assert search == pytest.approx(polish, abs=1e-9)
+    assert report == pytest.approx(polish, abs=V0 * 1e-4)   # the report takes the sample
+    xm = b.x.max()
+    spring_set = xm - K * xm / KU
+    assert search - spring_set > 5e-3     # the former closed form was off by this much

@@ -47,7 +47,7 @@ from .base import Model, Prepared
 from .damper import monotone_damping
 from .elements import Element
 from .kelvin import contact_limits
-from .kernel_bodyengine import T_FMAX, T_XMAX, run_body_engine
+from .kernel_bodyengine import T_SET, run_body_engine
 from .params import ParameterSpec
 from .stability import R_CT, R_KT, energy_reach, largest_eig, line_parts, tangents
 
@@ -187,11 +187,12 @@ class BodyEngineModel(Model):
                                plastic=self.unloading == "plastic")
 
     def _permanent_set(self, prep, track):
-        """The front's set ``max(xm - Sm / ku, 0)`` after the run (None: elastic)."""
+        """The body's crush when the front leaves the barrier (None: elastic): the one
+        definition of the search, the polish and the report (see
+        :func:`~crashlpm.models.kernel_bodyengine.be_kernel`)."""
         if self.unloading != "plastic":
             return None
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.maximum(track[T_XMAX] - track[T_FMAX] / prep.args["links"][:, 5], 0.0)
+        return track[T_SET].copy()
 
     def _responses(self, prep, out, t):
         rows = [np.ascontiguousarray(out[k].T) for k in range(9)]

@@ -47,8 +47,11 @@ I_SCHEME, I_N, I_STORE, I_NTERM, I_HINGES, I_PLASTIC = range(6)
 O_XB, O_VB, O_AB, O_FF, O_XE, O_VE, O_AE, O_FE, O_FM = range(9)
 #: rows of ``track``: max xb, min raw k/c in contact, engine strike time, max xe - xb,
 #: the front's spring force at max xb, the engine element's largest deformation and
-#: its spring force there
-T_XMAX, T_KCMIN, T_STRIKE, T_RELMAX, T_FMAX, T_EDMAX, T_EFMAX = range(7)
+#: its spring force there, the permanent set (see :func:`be_kernel`)
+T_XMAX, T_KCMIN, T_STRIKE, T_RELMAX, T_FMAX, T_EDMAX, T_EFMAX, T_SET = range(8)
+#: front force below which the front has left the barrier, relative to its peak (the
+#: tolerance of crashlpm.metrics.barrier and of the least-squares polish)
+UNLOADED = 1.0e-6
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
@@ -99,8 +102,16 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
         ``gate``, ``floor``, ``dt``.
     iopt : (6,)
         ``scheme``, ``n``, ``store``, ``nterm``, ``H``, ``plastic``.
-    out : (9, n or 1, n_sets); terms : (2, 4, n_sets); track : (7, n_sets)
+    out : (9, n or 1, n_sets); terms : (2, 4, n_sets); track : (8, n_sets)
         Written in place (rows ``O_*``, ``T_*``).
+
+    ``T_SET`` is the permanent set, one definition for the search, the polish
+    and the report: the body's crush when the front force first returns to
+    zero after the largest crush (the crush when the front leaves the
+    barrier; between samples where the line through the last two loaded
+    samples meets zero), the last crush when it never does within the run.
+    The spring's own set ``xm - Sm / ku`` is smaller by the damper's share:
+    at separation the spring still carries the damper's pull ``c |v|``.
     """
     ns = coef.shape[0]
     gate, floor, dt = fopt[F_GATE], fopt[F_FLOOR], fopt[F_DT]
@@ -114,6 +125,12 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
     hist = np.zeros((4, ns))
     XM, SM, DM, EM = hist[0], hist[1], hist[2], hist[3]
     kb = np.zeros((4, 4, ns))   # RK4 stage slopes: (stage, [vb, ab, ve, ae])
+    # the permanent set's search: running max crush and peak force, samples since the
+    # max, found flag, the last two accepted (crush, front force) and the set
+    ps = np.zeros((8, ns))
+    XR, FPK, SINCE, FOUND, SX1, SF1, SX2, SF2 = (ps[0], ps[1], ps[2], ps[3], ps[4], ps[5],
+                                                 ps[6], ps[7])
+    XR[:] = -np.inf
     for j in range(ns):
         vb[j] = body[B_V0, j]
         ve[j] = body[B_V0, j]
@@ -208,6 +225,26 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
                     terms[b, 2, j] += w * dv * dv
                     terms[b, 3, j] += w * da * da
         for j in range(ns):
+            x = xb[j]
+            f = FF[j]
+            FPK[j] = max(FPK[j], abs(f))
+            if x > XR[j]:
+                XR[j] = x
+                SINCE[j] = 0.0
+                FOUND[j] = 0.0
+            else:
+                SINCE[j] += 1.0
+            if FOUND[j] == 0.0 and f <= UNLOADED * max(FPK[j], 1e-300):
+                val = x
+                if SINCE[j] >= 2.0:
+                    dfp = SF1[j] - SF2[j]
+                    xc = SX1[j] - SF1[j] * (SX1[j] - SX2[j]) / dfp if dfp != 0.0 else np.nan
+                    if np.isfinite(xc):
+                        val = min(max(xc, min(SX1[j], x)), max(SX1[j], x))
+                track[T_SET, j] = val
+                FOUND[j] = 1.0
+            SX2[j], SF2[j] = SX1[j], SF1[j]
+            SX1[j], SF1[j] = x, f
             track[T_XMAX, j] = max(track[T_XMAX, j], xb[j])
             track[T_RELMAX, j] = max(track[T_RELMAX, j], abs(xe[j] - xb[j]))
             if FE[j] != 0.0 and track[T_STRIKE, j] == np.inf:
@@ -228,6 +265,8 @@ def be_kernel(coef, links, body, ref, wts, fopt, iopt, out, terms, track):
         track[T_FMAX, j] = SM[j]
         track[T_EDMAX, j] = DM[j]
         track[T_EFMAX, j] = EM[j]
+        if FOUND[j] == 0.0:
+            track[T_SET, j] = xb[j]
 
 
 def run_body_engine(front, links, body, ref, wts, *, scheme: int, gate: float, floor: float,
@@ -241,7 +280,7 @@ def run_body_engine(front, links, body, ref, wts, *, scheme: int, gate: float, f
     ns = coef.shape[0]
     out = np.zeros((9, n if store else 1, ns))
     terms = np.zeros((2, 4, ns))
-    track = np.zeros((7, ns))
+    track = np.zeros((8, ns))
     c = np.ascontiguousarray
     be_kernel(coef, c(links, dtype=np.float64), c(body, dtype=np.float64),
               c(ref, dtype=np.float64), c(wts, dtype=np.float64),
