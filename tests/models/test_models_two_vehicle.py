@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from crashlpm.models import get_model
-from crashlpm.models.damper import monotone_damping
 
 M1, M2 = 2059.5, 1378.0          # seed 001: Caravan (bullet) into Neon (target)
 V1, V2 = 56.5 / 3.6, 55.9 / 3.6
@@ -74,17 +73,13 @@ def test_linear_series_equals_effective_mass_kelvin_model():
 def test_piecewise_series_both_fronts_carry_the_contact_force():
     """Exact series: each front's spring plus damper force equals the contact force
     (rates from the crush histories; each damper's force is c(v) v with its line
-    kept rising, see crashlpm.models.damper)."""
+    and spring force kept rising, see crashlpm.models.damper)."""
     pw = dict(PW, bc1=4.2e4, bc2=3.0e4, bc3=2.5e4, bc4=2.0e4, bv1=3.0, bv2=8.0,
               tc1=2.0e4, tc2=1.5e4, tc3=1.0e4, tc4=8.0e3, tv1=3.0, tv2=8.0)
     r = get_model("two-vehicle").simulate(pw, mass_kg=M1, speed_mps=V1, mass2_kg=M2,
                                          speed2_mps=V2, scheme="verlet", dt=2e-5)
     b, t = r.bodies
-    model = get_model("two-vehicle")
-    P = model.matrix(pw)
-    nb = len(model.bullet.specs)
-    cb = monotone_damping(model.bullet.coefficients(P[:, :nb]))
-    ct = monotone_damping(model.target.coefficients(P[:, nb:]))
+    cb, ct = get_model("two-vehicle").fronts(pw)
     ub, ut = b.extra["crush_m"], t.extra["crush_m"]
     rb, rt = np.gradient(ub, r.t), np.gradient(ut, r.t)
     fb = cb.stiffness(ub) * ub + cb.damping(rb) * rb

@@ -105,7 +105,7 @@ def test_node_as_an_algebraic_constraint_with_solve_ivp():
     """Independent DAE solution: state (alpha, alpha', ub); at every evaluation the
     node's rate is the bracketed root of Sb(ub) + Db(r) = St(alpha - ub) + Dt(alpha' - r)
     (unique: both damper forces non-decreasing)."""
-    cb, ct = monotone_damping(_coefficients(PW)[0]), monotone_damping(_coefficients(PW)[1])
+    cb, ct = get_model("two-vehicle").fronts(PW)
     me = M1 * M2 / (M1 + M2)
 
     def spring(c, u):
@@ -139,3 +139,47 @@ def test_node_as_an_algebraic_constraint_with_solve_ivp():
     # contact force: within 2 % of its peak
     force = -me * np.gradient(sol.y[1], t)
     assert np.max(np.abs(b.force[5:-5] - force[5:-5])) < 0.02 * np.max(b.force)
+
+
+def test_spring_force_never_falls_up_to_the_line_end():
+    from crashlpm.models.damper import monotone_stiffness
+
+    rng = np.random.default_rng(5)
+    model = get_model("two-vehicle")
+    el = model.bullet
+    names = el.names
+    base = model.vector(model.typical())[:len(el.specs)]
+    ki = [i for i, s in enumerate(names) if s[1] == "k"]
+    xi = [i for i, s in enumerate(names) if s[1] == "x"]
+    for _ in range(40):
+        cols = base.copy()
+        cols[ki] = rng.uniform(0.0, 2e6, len(ki))
+        cols[xi] = np.sort(rng.uniform(0.05, 1.5, len(xi)))
+        end = cols[xi[-1]]
+        got = monotone_stiffness(el.coefficients(cols[None]), end)
+        x = np.linspace(0.0, end, 5001)
+        force = got.stiffness(x) * x
+        assert np.all(np.diff(force) >= -1e-9 * np.max(force))
+        assert got.stiffness(0.0) == pytest.approx(cols[ki[0]], rel=1e-12)
+
+
+#: a fit of the vehicle-to-vehicle reference (bullet into a parked target at 56 km/h)
+#: whose target line collapses between its own tested crush (0.40 m) and the line's end
+#: at the mutual crush (0.58 m): 561 kN/m at 0.41 m, 1.4 kN/m at 0.58 m
+COLLAPSING = {"bk1": 556202.1, "bk2": 21498.1, "bk3": 321085.9, "bk4": 443269.8, "bx1": 0.201,
+              "bx2": 0.245, "bx3": 0.583, "bc1": 61480.8, "bc2": 1113.8, "bc3": 1755.7,
+              "bc4": 276.2, "bv1": 8.474, "bv2": 9.616, "bv3": 15.556, "tk1": 501.2,
+              "tk2": 632321.2, "tk3": 561246.5, "tk4": 1367.2, "tx1": 0.025, "tx2": 0.409,
+              "tx3": 0.583, "tc1": 2466.9, "tc2": 1155.9, "tc3": 2308.5, "tc4": 1394.0,
+              "tv1": 1.652, "tv2": 9.857, "tv3": 15.556}
+
+
+def test_a_front_keeps_the_force_it_reached_beyond_its_tested_crush():
+    """25 % above the calibration speed the collapsing target front let the mutual crush
+    run to 1.78 m (the reference's truth: 0.75 m); kept level, it stays a front."""
+    m = get_model("two-vehicle")
+    r = m.simulate(COLLAPSING, mass_kg=1500.0, speed_mps=70 / 3.6, mass2_kg=1500.0,
+                   speed2_mps=0.0, dt=1e-4, duration=0.3)
+    assert 0.6 < r.max_crush_m < 0.9
+    _, ct = m.fronts(COLLAPSING)
+    assert ct.stiffness(0.583) * 0.583 >= ct.stiffness(0.409) * 0.409

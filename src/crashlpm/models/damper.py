@@ -34,7 +34,7 @@ import numpy as np
 
 from .elements import ElementCoefficients
 
-__all__ = ["monotone_damping", "damper_force"]
+__all__ = ["monotone_damping", "monotone_stiffness", "damper_force"]
 
 
 def monotone_damping(coef: ElementCoefficients) -> ElementCoefficients:
@@ -46,45 +46,79 @@ def monotone_damping(coef: ElementCoefficients) -> ElementCoefficients:
     up to its hold below zero rate.
     """
     lin, hc, hw = coef.lin, coef.hc, coef.hw
-    nh = hc.shape[0]
-    if nh == 0 and not np.any(lin[6] < 0):
+    if hc.shape[0] == 0 and not np.any(lin[6] < 0):
         return coef
     lin = lin.copy()
-    lo, hi = lin[8], lin[9]
+    slope0, new_hc, vstar = _limited(lin[5], lin[6], hc, hw, None)
+    lin[6] = slope0
+    lin[8] = np.maximum(lin[8], 0.0)
+    lin[9] = np.minimum(lin[9], vstar)
+    return ElementCoefficients(lin, coef.hk, coef.hb, new_hc, hw)
+
+
+def monotone_stiffness(coef: ElementCoefficients, x_end) -> ElementCoefficients:
+    """Coefficients of ``coef`` with the stiffness line limited so that the spring
+    force ``k(x) x`` is non-decreasing up to the line's end ``x_end`` (m, per set):
+    the same rule as :func:`monotone_damping`, the last segment ending at
+    ``x_end``. A front in series whose crush force fell as it crushed further
+    would make the node's balance lose its one root as well; and a fitted line
+    cannot say more about a front beyond its own tested crush than that it
+    keeps the force it reached (a falling segment the test did not reach, fitted
+    to nothing, let the front give way in predictions at higher speeds). Beyond
+    ``x_end`` the extrapolation rule applies as before.
+    """
+    lin, hk, hb = coef.lin, coef.hk, coef.hb
+    if hk.shape[0] == 0 and not np.any(lin[1] < 0):
+        return coef
+    lin = lin.copy()
+    end = np.broadcast_to(np.asarray(x_end, dtype=float), lin[0].shape)
+    slope0, new_hk, _ = _limited(lin[0], lin[1], hk, hb, end)
+    lin[1] = slope0
+    return ElementCoefficients(lin, new_hk, hb, coef.hc, coef.hw)
+
+
+def _limited(c0, s1, hd, hb, end):
+    """First slope, hinge slope changes and (without ``end``) the hold point of a line
+    ``c0 + s1 u + sum hd max(u - hb, 0)`` limited so that ``c(u) u`` never falls:
+    each segment ``[a, b]`` (the last one ending at ``end`` where given) keeps the
+    slope toward the line's next point unless that is below ``-c(a) / (2 b - a)``."""
+    nh = hd.shape[0]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        raw_slope = lin[6].copy()
-        a = np.zeros(lin.shape[1])
-        ca = lin[5].copy()
+        raw_slope = s1.copy()
+        a = np.zeros(c0.shape)
+        ca = c0.copy()
         slopes = []
-        for q in range(nh):
-            b = hw[q]
+        for q in range(nh + (0 if end is None else 1)):
+            b = hb[q] if q < nh else end
             # the raw line's value at b (its points), reached from the raised start
-            target = _raw(lin, hc, hw, b)
+            target = _raw(c0, s1, hd, hb, b)
             s = (target - ca) / (b - a)
             s = np.maximum(s, -ca / (2.0 * b - a))
             slopes.append(s)
             ca = ca + s * (b - a)
             a = b
-            raw_slope = raw_slope + hc[q]
-        last = raw_slope
-        vstar = np.where(last < 0.0, 0.5 * (a + ca / np.where(last < 0, -last, 1.0)), np.inf)
-        slopes.append(last)
-    new_hc = np.empty_like(hc)
-    lin[6] = slopes[0]
+            if q < nh:
+                raw_slope = raw_slope + hd[q]
+        if end is None:
+            last = raw_slope
+            hold = np.where(last < 0.0, 0.5 * (a + ca / np.where(last < 0, -last, 1.0)),
+                            np.inf)
+            slopes.append(last)
+        else:
+            hold = np.full(c0.shape, np.inf)
+    new_hd = np.empty_like(hd)
     for q in range(nh):
-        new_hc[q] = slopes[q + 1] - slopes[q]
-    # (the last segment keeps its raw slope from the raised start: the hinge form is
-    # continuous by construction)
-    lin[8] = np.maximum(lo, 0.0)
-    lin[9] = np.minimum(hi, vstar)
-    return ElementCoefficients(lin, coef.hk, coef.hb, new_hc, hw)
+        new_hd[q] = slopes[q + 1] - slopes[q]
+    # (without an end the last segment keeps its raw slope from the raised start; the
+    # hinge form is continuous by construction)
+    return slopes[0], new_hd, hold
 
 
-def _raw(lin, hc, hw, v):
-    """The unlimited coefficient line at ``v`` (no clamp)."""
-    val = lin[5] + lin[6] * v
-    for q in range(hc.shape[0]):
-        val = val + hc[q] * np.maximum(v - hw[q], 0.0)
+def _raw(c0, s1, hd, hb, u):
+    """The unlimited line at ``u`` (no clamp)."""
+    val = c0 + s1 * u
+    for q in range(hd.shape[0]):
+        val = val + hd[q] * np.maximum(u - hb[q], 0.0)
     return val
 
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..errors import InputError
 from .base import Model, Prepared
-from .damper import monotone_damping
+from .damper import monotone_damping, monotone_stiffness
 from .elements import Element
 from .kelvin import contact_limits
 from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
@@ -144,9 +144,10 @@ class TwoVehicleModel(Model):
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nb = len(self.bullet.specs)
-        # both damper forces non-decreasing in rate: the node's balance has one root
-        cb = monotone_damping(self.bullet.coefficients(P[:, :nb], extrapolation=extrapolation))
-        ct = monotone_damping(self.target.coefficients(P[:, nb:], extrapolation=extrapolation))
+        # both fronts' forces non-decreasing in crush and in rate: the node's balance has
+        # one root (crashlpm.models.damper)
+        cb = self._well_posed(self.bullet, P[:, :nb], extrapolation)
+        ct = self._well_posed(self.target, P[:, nb:], extrapolation)
         v2 = np.zeros(ns) if v2 is None else v2
         closing = v1 + v2
         if (closing <= 0).any():
@@ -159,6 +160,26 @@ class TwoVehicleModel(Model):
         return Prepared(n_sets=ns, masses=np.stack([m1, m2], axis=1),
                         speeds=np.stack([v1, v2], axis=1),
                         args={"cb": cb, "ct": ct, "body": body})
+
+    def fronts(self, params, *, extrapolation: str = "linear"):
+        """Both fronts' coefficients as the kernel runs them (bullet, target):
+        :class:`~crashlpm.models.elements.ElementCoefficients` of one set per row of
+        ``params`` (a mapping or a parameter matrix), with the rule of
+        :mod:`crashlpm.models.damper` applied."""
+        P = self.matrix(params)
+        nb = len(self.bullet.specs)
+        return (self._well_posed(self.bullet, P[:, :nb], extrapolation),
+                self._well_posed(self.target, P[:, nb:], extrapolation))
+
+    @staticmethod
+    def _well_posed(element: Element, cols, extrapolation: str):
+        """The element's coefficients with its spring force non-decreasing up to the end
+        of its stiffness line and its damper force non-decreasing in rate."""
+        coef = element.coefficients(cols, extrapolation=extrapolation)
+        ends = [i for i, s in enumerate(element.specs) if s.end_of == "max_crush"]
+        if ends:
+            coef = monotone_stiffness(coef, cols[:, ends[0]])
+        return monotone_damping(coef)
 
     def _kernel(self, prep, ref, wts, code, dt, n, store, nterm):
         gate, floor = contact_limits(self.contact)
