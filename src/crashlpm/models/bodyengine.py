@@ -76,6 +76,12 @@ _FRACTION = ParameterSpec("ef", "1", 0.08, 0.35, ENGINE_FRACTION,
                           "engine block share of the test mass", "ratio", positive=True)
 
 
+def _damping_end(element: Element, cols):
+    """The damping line's named end ``v(n+1)`` per set, or None."""
+    ends = [i for i, s in enumerate(element.specs) if s.end_of == "impact_speed"]
+    return cols[:, ends[0]] if ends else None
+
+
 @dataclass(frozen=True)
 class BodyEngineModel(Model):
     """Body and engine block; see the module docstring.
@@ -151,7 +157,8 @@ class BodyEngineModel(Model):
         ns = P.shape[0]
         nf = len(self.front.specs)
         # the front's damper force non-decreasing in rate, as in the two-vehicle model
-        front = monotone_damping(self.front.coefficients(P[:, :nf], extrapolation=extrapolation))
+        front = monotone_damping(self.front.coefficients(P[:, :nf], extrapolation=extrapolation),
+                                 _damping_end(self.front, P[:, :nf]))
         plastic = self.unloading == "plastic"
         links = np.zeros((ns, 7))
         links[:, :5] = P[:, nf:nf + 5]

@@ -18,8 +18,8 @@ points wherever the force it gives rises with the rate; where a segment
 ``[a, b]`` of the line falls so steeply that the force would fall, its slope
 is limited to the one at which the force is level at ``b``
 (``c + c' v >= 0`` is linear in ``v`` on the segment, so its end decides:
-``c'(b) >= -c(a) / (2 b - a)``) and the following segment starts from the
-raised value, aiming at the next point again. Beyond the last breakpoint,
+``c' >= -c(a) / (2 b - a)``) and the following segments keep their own
+slopes from the raised value (the line is lifted, never lowered). Beyond the last breakpoint,
 where the line has no end, a falling coefficient is held from the rate at
 which the force would start to fall, ``(a + c(a) / |c'|) / 2``. Below zero
 rate the coefficient is held at its value at zero (a linear damper in
@@ -34,24 +34,32 @@ import numpy as np
 
 from .elements import ElementCoefficients
 
-__all__ = ["monotone_damping", "monotone_stiffness", "damper_force"]
+__all__ = ["monotone_damping", "monotone_stiffness", "well_posed", "damper_force"]
 
 
-def monotone_damping(coef: ElementCoefficients) -> ElementCoefficients:
+def monotone_damping(coef: ElementCoefficients, v_end=None) -> ElementCoefficients:
     """Coefficients of ``coef`` with the damping line limited so that the damper
     force ``c(v) v`` is non-decreasing in ``v`` (see the module docstring).
 
-    Linear and cubic elements (non-negative coefficients) are returned as
-    they are; so is a piecewise line whose force already rises everywhere,
-    up to its hold below zero rate.
+    With ``v_end`` (m/s, per set: the end of the damping line) the last segment
+    ends there and a line that still falls is held beyond it, as
+    :func:`monotone_stiffness` does; without, a falling last segment is held
+    from the rate at which its force would start to fall. Linear and cubic
+    elements (non-negative coefficients) are returned as they are; so is a
+    piecewise line whose force already rises everywhere, up to its hold below
+    zero rate.
     """
     lin, hc, hw = coef.lin, coef.hc, coef.hw
     if hc.shape[0] == 0 and not np.any(lin[6] < 0):
         return coef
     lin = lin.copy()
-    slope0, new_hc, vstar = _limited(lin[5], lin[6], hc, hw, None)
+    end = None if v_end is None else np.broadcast_to(np.asarray(v_end, float), lin[5].shape)
+    slope0, new_hc, vstar = _limited(lin[5], lin[6], hc, hw, end)
     lin[6] = slope0
     lin[8] = np.maximum(lin[8], 0.0)
+    if end is not None:
+        last = slope0 + new_hc.sum(axis=0)
+        vstar = np.where(last < 0.0, end, np.inf)
     lin[9] = np.minimum(lin[9], vstar)
     return ElementCoefficients(lin, coef.hk, coef.hb, new_hc, hw)
 
@@ -65,7 +73,9 @@ def monotone_stiffness(coef: ElementCoefficients, x_end) -> ElementCoefficients:
     cannot say more about a front beyond its own tested crush than that it
     keeps the force it reached (a falling segment the test did not reach, fitted
     to nothing, let the front give way in predictions at higher speeds). Beyond
-    ``x_end`` the extrapolation rule applies as before.
+    ``x_end`` a line that still falls is held at its value there (the force
+    keeps rising, as the ``linear-floor`` rule holds a falling end); a rising
+    one follows the extrapolation rule.
     """
     lin, hk, hb = coef.lin, coef.hk, coef.hb
     if hk.shape[0] == 0 and not np.any(lin[1] < 0):
@@ -74,14 +84,17 @@ def monotone_stiffness(coef: ElementCoefficients, x_end) -> ElementCoefficients:
     end = np.broadcast_to(np.asarray(x_end, dtype=float), lin[0].shape)
     slope0, new_hk, _ = _limited(lin[0], lin[1], hk, hb, end)
     lin[1] = slope0
+    last = slope0 + new_hk.sum(axis=0)
+    # beyond the end a falling coefficient is held (the force then keeps rising)
+    lin[4] = np.where(last < 0.0, np.minimum(lin[4], end), lin[4])
     return ElementCoefficients(lin, new_hk, hb, coef.hc, coef.hw)
 
 
 def _limited(c0, s1, hd, hb, end):
     """First slope, hinge slope changes and (without ``end``) the hold point of a line
     ``c0 + s1 u + sum hd max(u - hb, 0)`` limited so that ``c(u) u`` never falls:
-    each segment ``[a, b]`` (the last one ending at ``end`` where given) keeps the
-    slope toward the line's next point unless that is below ``-c(a) / (2 b - a)``."""
+    each segment ``[a, b]`` (the last one ending at ``end`` where given) keeps its
+    slope from the (raised) value at ``a`` unless that is below ``-c(a) / (2 b - a)``."""
     nh = hd.shape[0]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         raw_slope = s1.copy()
@@ -90,10 +103,8 @@ def _limited(c0, s1, hd, hb, end):
         slopes = []
         for q in range(nh + (0 if end is None else 1)):
             b = hb[q] if q < nh else end
-            # the raw line's value at b (its points), reached from the raised start
-            target = _raw(c0, s1, hd, hb, b)
-            s = (target - ca) / (b - a)
-            s = np.maximum(s, -ca / (2.0 * b - a))
+            # the segment's own slope from the raised start, unless the force would fall
+            s = np.maximum(raw_slope, -ca / (2.0 * b - a))
             slopes.append(s)
             ca = ca + s * (b - a)
             a = b
@@ -114,12 +125,17 @@ def _limited(c0, s1, hd, hb, end):
     return slopes[0], new_hd, hold
 
 
-def _raw(c0, s1, hd, hb, u):
-    """The unlimited line at ``u`` (no clamp)."""
-    val = c0 + s1 * u
-    for q in range(hd.shape[0]):
-        val = val + hd[q] * np.maximum(u - hb[q], 0.0)
-    return val
+def well_posed(element, cols, extrapolation: str = "linear") -> ElementCoefficients:
+    """Coefficients of ``element`` (a :class:`~crashlpm.models.elements.Element`) for
+    its parameter columns ``cols`` with the spring force non-decreasing up to the end
+    of its stiffness line and the damper force non-decreasing in rate, each line's
+    named end (``x(n+1)``, ``v(n+1)``) the end of its last segment."""
+    coef = element.coefficients(cols, extrapolation=extrapolation)
+    ends = {s.end_of: i for i, s in enumerate(element.specs) if s.end_of}
+    if "max_crush" in ends:
+        coef = monotone_stiffness(coef, cols[:, ends["max_crush"]])
+    v_end = cols[:, ends["impact_speed"]] if "impact_speed" in ends else None
+    return monotone_damping(coef, v_end)
 
 
 def damper_force(coef: ElementCoefficients, v, j: int = 0) -> np.ndarray:

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..errors import InputError
 from .base import Model, Prepared
-from .damper import monotone_damping, monotone_stiffness
+from .damper import well_posed
 from .elements import Element
 from .kelvin import contact_limits
 from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
@@ -175,11 +175,7 @@ class TwoVehicleModel(Model):
     def _well_posed(element: Element, cols, extrapolation: str):
         """The element's coefficients with its spring force non-decreasing up to the end
         of its stiffness line and its damper force non-decreasing in rate."""
-        coef = element.coefficients(cols, extrapolation=extrapolation)
-        ends = [i for i, s in enumerate(element.specs) if s.end_of == "max_crush"]
-        if ends:
-            coef = monotone_stiffness(coef, cols[:, ends[0]])
-        return monotone_damping(coef)
+        return well_posed(element, cols, extrapolation)
 
     def _kernel(self, prep, ref, wts, code, dt, n, store, nterm):
         gate, floor = contact_limits(self.contact)
