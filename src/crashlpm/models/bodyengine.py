@@ -27,8 +27,9 @@ its loading curve. The energy it gives back is ``Sm^2 / (2 ku)``. The
 front's unloading stiffness is the parameter ``ku`` (N/m); the engine
 element's is ``eku_ratio`` times ``ek`` (``eku_ratio >= 1``: the line
 never gives back more than the linear element stored). The dampers act on
-top of the springs. ``unloading=None`` keeps the elastic springs (fit
-files written before the rule existed load that way).
+top of the springs; the front's damper force is kept non-decreasing in the
+rate (:mod:`crashlpm.models.damper`). ``unloading=None`` keeps the elastic
+springs (fit files written before the rule existed load that way).
 
 Calibration: ``crashlpm fit --model body-engine --channel BODY --channel2
 ENGINE`` compares the model with both accelerometers.

@@ -31,6 +31,7 @@ coefficient stays positive, and a line that already gives a rising force
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .elements import ElementCoefficients
 
@@ -50,7 +51,7 @@ def monotone_damping(coef: ElementCoefficients, v_end=None) -> ElementCoefficien
     zero rate.
     """
     lin, hc, hw = coef.lin, coef.hc, coef.hw
-    if hc.shape[0] == 0 and not np.any(lin[6] < 0):
+    if hc.shape[0] == 0 and not np.any(lin[6] != 0):
         return coef
     lin = lin.copy()
     end = None if v_end is None else np.broadcast_to(np.asarray(v_end, float), lin[5].shape)
@@ -94,35 +95,53 @@ def _limited(c0, s1, hd, hb, end):
     """First slope, hinge slope changes and (without ``end``) the hold point of a line
     ``c0 + s1 u + sum hd max(u - hb, 0)`` limited so that ``c(u) u`` never falls:
     each segment ``[a, b]`` (the last one ending at ``end`` where given) keeps its
-    slope from the (raised) value at ``a`` unless that is below ``-c(a) / (2 b - a)``."""
+    slope from the (raised) value at ``a`` unless that is below ``-c(a) / (2 b - a)``
+    (compiled: it runs before every kernel call of a calibration)."""
+    ns = c0.shape[0]
+    s0 = np.empty(ns)
+    new_hd = np.empty_like(hd)
+    hold = np.empty(ns)
+    has_end = end is not None
+    e = np.ascontiguousarray(end if has_end else np.zeros(ns), dtype=np.float64)
+    _limit_rows(np.ascontiguousarray(c0, dtype=np.float64),
+                np.ascontiguousarray(s1, dtype=np.float64),
+                np.ascontiguousarray(hd, dtype=np.float64),
+                np.ascontiguousarray(hb, dtype=np.float64), e, int(has_end), s0, new_hd, hold)
+    return s0, new_hd, hold
+
+
+@njit(cache=True, error_model="numpy")
+def _limit_rows(c0, s1, hd, hb, end, has_end, s0, new_hd, hold):
+    ns = c0.shape[0]
     nh = hd.shape[0]
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        raw_slope = s1.copy()
-        a = np.zeros(c0.shape)
-        ca = c0.copy()
-        slopes = []
-        for q in range(nh + (0 if end is None else 1)):
-            b = hb[q] if q < nh else end
-            # the segment's own slope from the raised start, unless the force would fall
-            s = np.maximum(raw_slope, -ca / (2.0 * b - a))
-            slopes.append(s)
-            ca = ca + s * (b - a)
+    for j in range(ns):
+        raw = s1[j]
+        a = 0.0
+        ca = c0[j]
+        prev = 0.0
+        nseg = nh + 1 if has_end else nh
+        for q in range(nseg):
+            b = hb[q, j] if q < nh else end[j]
+            s = max(raw, -ca / (2.0 * b - a))
+            if q == 0:
+                s0[j] = s
+            else:
+                new_hd[q - 1, j] = s - prev
+            prev = s
+            ca += s * (b - a)
             a = b
             if q < nh:
-                raw_slope = raw_slope + hd[q]
-        if end is None:
-            last = raw_slope
-            hold = np.where(last < 0.0, 0.5 * (a + ca / np.where(last < 0, -last, 1.0)),
-                            np.inf)
-            slopes.append(last)
+                raw += hd[q, j]
+        if has_end:
+            hold[j] = np.inf
         else:
-            hold = np.full(c0.shape, np.inf)
-    new_hd = np.empty_like(hd)
-    for q in range(nh):
-        new_hd[q] = slopes[q + 1] - slopes[q]
-    # (without an end the last segment keeps its raw slope from the raised start; the
-    # hinge form is continuous by construction)
-    return slopes[0], new_hd, hold
+            # the unbounded last segment: its raw slope from the raised start, held
+            # from where its force would start to fall
+            if nh == 0:
+                s0[j] = raw
+            else:
+                new_hd[nh - 1, j] = raw - prev
+            hold[j] = 0.5 * (a + ca / -raw) if raw < 0.0 else np.inf
 
 
 def well_posed(element, cols, extrapolation: str = "linear") -> ElementCoefficients:

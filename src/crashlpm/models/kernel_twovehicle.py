@@ -42,12 +42,12 @@ Bilateral contact keeps the node closed and lets ``F`` pull.
 Layout: the generic path reads each set's coefficients (both elements) as
 one contiguous record, ``coef (n_sets, 2 R)``. The fused Euler/Verlet path
 (elements without lower stiffness clamp or cubic term, at most two
-hinges: calibration's case) reads one row per coefficient, ``lean (30, n_sets)``, and runs each
+hinges: calibration's case) reads one row per coefficient, ``lean (28, n_sets)``, and runs each
 step as three passes over the population: the bullet's element, the
 target's element, then the node and the state. LLVM vectorises a loop only
 when it can tell its arrays apart with at most 128 run-time overlap checks
 (about one per written array times every other array); one pass over
-everything (30 coefficient rows, 8 states) needs over 200 and stays scalar,
+everything (28 coefficient rows, 8 states) needs over 200 and stays scalar,
 while each of the three passes needs under 100 and runs four sets per
 instruction. The node pass takes one division for its four denominators
 (the two free-recovery steps, the node step and its rate: the reciprocal
@@ -220,12 +220,12 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
         Per set, the bullet's then the target's element: ``LIN_ROWS`` of
         :class:`~crashlpm.models.elements.ElementCoefficients`, then the
         ``H`` hinges of ``hk``, ``hb``, ``hc``, ``hw``.
-    lean : (30, n_sets)
+    lean : (28, n_sets)
         The fused path's rows (elements without lower stiffness clamp or
-        cubic term, two hinges): per element (bullet, target) its k line's
-        then its c line's value at zero, first slope, two slope changes and
-        two hinges, then the c line's clamp range and the k line's upper
-        clamp.
+        cubic term, two hinges, the damping line held below zero rate or
+        constant): per element (bullet, target) its k line's then its c
+        line's value at zero, first slope, two slope changes and two hinges,
+        then the c line's and the k line's upper clamps.
         Ignored unless ``iopt[I_FUSED]``.
     body : (6, n_sets)
         Rows ``B_*``.
@@ -282,7 +282,7 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
     L6, L7, L8, L9, L10, L11 = lean[6], lean[7], lean[8], lean[9], lean[10], lean[11]
     L12, L13, L14, L15, L16, L17 = lean[12], lean[13], lean[14], lean[15], lean[16], lean[17]
     L18, L19, L20, L21, L22, L23 = lean[18], lean[19], lean[20], lean[21], lean[22], lean[23]
-    L24, L25, L26, L27, L28, L29 = lean[24], lean[25], lean[26], lean[27], lean[28], lean[29]
+    L24, L25, L26, L27 = lean[24], lean[25], lean[26], lean[27]
     # the fused passes' element quantities, one allocation each (distinct objects)
     PB = np.empty(ns)
     KB = np.empty(ns)
@@ -301,9 +301,9 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
                 uj = ub[j]
                 rj = rb[j]
                 k_, dk = _lean2c(uj, L0[j], L1[j], L2[j], L3[j], L4[j], L5[j], -np.inf,
-                                 L14[j])
-                c_, dc = _lean2c(rj, L6[j], L7[j], L8[j], L9[j], L10[j], L11[j], L12[j],
                                  L13[j])
+                c_, dc = _lean2c(rj, L6[j], L7[j], L8[j], L9[j], L10[j], L11[j], 0.0,
+                                 L12[j])
                 cp = max(c_, 0.0)
                 g = max(cp + dc * rj, 0.0) if c_ > 0.0 else 0.0
                 # spring force plus the damper's offset: all the node pass needs of them
@@ -316,10 +316,10 @@ def tv_kernel(coef, lean, body, ref, wts, fopt, iopt, out, terms, track):
             for j in range(ns):
                 uj = ut[j]
                 rj = rt[j]
-                k_, dk = _lean2c(uj, L15[j], L16[j], L17[j], L18[j], L19[j], L20[j], -np.inf,
-                                 L29[j])
-                c_, dc = _lean2c(rj, L21[j], L22[j], L23[j], L24[j], L25[j], L26[j], L27[j],
-                                 L28[j])
+                k_, dk = _lean2c(uj, L14[j], L15[j], L16[j], L17[j], L18[j], L19[j], -np.inf,
+                                 L27[j])
+                c_, dc = _lean2c(rj, L20[j], L21[j], L22[j], L23[j], L24[j], L25[j], 0.0,
+                                 L26[j])
                 cp = max(c_, 0.0)
                 g = max(cp + dc * rj, 0.0) if c_ > 0.0 else 0.0
                 PT[j] = max(k_, 0.0) * uj + (cp - g) * rj
@@ -511,20 +511,24 @@ def pack_elements(cb, ct) -> np.ndarray:
 
 
 def _leanable(a) -> bool:
-    """No lower stiffness clamp, no cubic term, at most two hinges: the fused path's
-    elements (the stiffness line may be held above a crush, the damping line clamped)."""
+    """No lower stiffness clamp, no cubic term, at most two hinges, a damping line held
+    below zero rate (or constant): the fused path's elements (both lines may be held
+    above a crush or rate)."""
     lin = a.lin
+    constant_c = a.hc.shape[0] == 0 and not lin[6].any()
     return (a.hk.shape[0] <= 2 and not lin[2].any() and not lin[7].any()
-            and bool(np.isneginf(lin[3]).all()))
+            and bool(np.isneginf(lin[3]).all())
+            and bool(constant_c or (lin[8] == 0.0).all()))
 
 
 #: rows of the fused path's ``lean`` per element: stiffness line 6, damping line 6, the
-#: damping line's clamp range, the stiffness line's upper clamp
-_LEAN_ROWS = 15
+#: damping line's and the stiffness line's upper clamps (the damping line's lower clamp
+#: is 0: below zero rate a series front's coefficient is held, crashlpm.models.damper)
+_LEAN_ROWS = 14
 
 
 def pack_lean(cb, ct) -> np.ndarray:
-    """``(30, n_sets)`` rows of the fused path (see :func:`tv_kernel`)."""
+    """``(28, n_sets)`` rows of the fused path (see :func:`tv_kernel`)."""
     ns = cb.n_sets
     out = np.zeros((2 * _LEAN_ROWS, ns))
     for e, a in enumerate((cb, ct)):
@@ -536,9 +540,8 @@ def pack_lean(cb, ct) -> np.ndarray:
             out[row + 2:row + 2 + q] = hd
             out[row + 4:row + 4 + q] = hb
             out[row + 4 + q:row + 6] = np.inf
-        out[_LEAN_ROWS * e + 12] = a.lin[8]
-        out[_LEAN_ROWS * e + 13] = a.lin[9]
-        out[_LEAN_ROWS * e + 14] = a.lin[4]
+        out[_LEAN_ROWS * e + 12] = a.lin[9]
+        out[_LEAN_ROWS * e + 13] = a.lin[4]
     return out
 
 

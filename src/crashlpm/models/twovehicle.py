@@ -32,6 +32,11 @@ so ``M1 v1 - M2 v2`` (the momentum in the bullet's direction) stays equal
 to its initial value at every sample, up to rounding. A parked target
 moves backward: its velocity in its own frame goes negative.
 
+Well posed: each front's spring force is non-decreasing in its crush up to
+the end of its stiffness line and its damper force non-decreasing in its
+rate (:mod:`crashlpm.models.damper`), so the node's force balance has one
+root for every state and the result converges with the step.
+
 ``speed2_mps`` is the target's speed toward the bullet (0: parked; negative:
 moving away, a rear impact); the closing speed must be positive.
 """
