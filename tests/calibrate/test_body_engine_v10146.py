@@ -25,7 +25,9 @@ def test_v10146_body_engine_rebound_crush_and_barrier_force(v10146):
     assert mt["rebound_velocity_mps"] == pytest.approx(-2.506, abs=0.01)
     # the elastic front rebounded at about -13 m/s; the plastic one leaves as the car does
     assert abs(mm["rebound_velocity_mps"] - mt["rebound_velocity_mps"]) < 1.0
-    assert abs(mm["max_crush_m"] - mt["max_crush_m"]) < 0.02
+    # (2.2 cm with the front's damper force kept rising and one permanent set: the set
+    # the static-crush term sees is now where the front leaves the barrier)
+    assert abs(mm["max_crush_m"] - mt["max_crush_m"]) < 0.025
     assert 0.0 < mm["permanent_crush_m"] < mm["max_crush_m"]
 
     d = res.to_dict()

@@ -113,7 +113,9 @@ def test_energy_balance_occupant_model():
     u_str = 0.5 * p["k"] * x1 ** 2 + 0.25 * p["kn"] * x1 ** 4
     u_rest = 0.5 * p["rk"] * s ** 2
     d_str = cumulative_trapezoid((p["c"] * v1 + p["cn"] * v1 ** 3) * v1, t, initial=0.0)
-    d_rest = cumulative_trapezoid(p["rc"] * sd * sd, t, initial=0.0)
+    # the belt's damper force is limited to its spring force (continuous engagement)
+    fs = p["rk"] * s
+    d_rest = cumulative_trapezoid(np.clip(p["rc"] * sd, -fs, fs) * sd, t, initial=0.0)
     ke = 0.5 * m1 * v1 ** 2 + 0.5 * m2 * v2 ** 2
     ke0 = 0.5 * (m1 + m2) * V0 ** 2
     balance = ke + u_str + u_rest + d_str + d_rest
