@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from .kernel_sdof import EULER, FASTMATH, RK4, VERLET
-from .kernel_twovehicle import _line, pack_elements
+from .kernel_series import _line, pack_elements
 
 #: columns of ``links``: engine element stiffness, damping, gap; mount stiffness, damping;
 #: unloading stiffness of the front (N/m) and of the engine element (N/m)
