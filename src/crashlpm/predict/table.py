@@ -37,7 +37,7 @@ _FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated"
 #: columns of the CSV file (``mass2_kg``/``speed2_kmh`` only for two-body models)
 CSV_COLUMNS = ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *_METRICS, "restitution",
                "asi_class", "model_crush_m", "model_crush_time_s", "calibration_point", *_FLAGS,
-               "extrapolated_ends", "warnings")
+               "extrapolated_ends", "envelope", "warnings")
 
 
 def parse_list(text: str, *, name: str) -> list[float]:
@@ -67,8 +67,8 @@ def parse_list(text: str, *, name: str) -> list[float]:
 
 
 def row_marks(row) -> str:
-    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end,
-    ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
+    """Short marks of a row: ``cal`` calibration point, ``ext`` beyond a line end
+    (``ext:crush``: beyond the tested crush), ``out`` outside the calibrated range, ``clamp``, ``implausible``, ``DIVERGED``,
     ``NaN``."""
     f = row.flags
     marks = []
@@ -118,6 +118,10 @@ def table_legend(prediction) -> list[str]:
 
 
 def _ext_meaning(prediction, name: str) -> str:
+    if name == "crush":
+        return ("crush beyond the largest crush of the calibration tests: outside the tested "
+                "envelope, where the structure is unknown (the band holds its stiffest and "
+                "softest continuations)")
     for e in prediction.line_ends:
         if e.end_name == name:
             qty = "crush" if e.line == "stiffness" else "speed"
@@ -188,7 +192,9 @@ def csv_text(prediction) -> str:
     for r in prediction.rows:
         d = r.to_dict()
         d.update(r.flags)
-        d["extrapolated_ends"] = " ".join(r.extrapolated)
+        # the line ends run past; beyond the tested crush is the envelope column's
+        d["extrapolated_ends"] = " ".join(e for e in r.extrapolated if e != "crush")
+        d["envelope"] = r.envelope
         d["warnings"] = " | ".join(r.warnings)
         for k, (lo, hi) in (r.band or {}).items():
             d[f"{k}_low"], d[f"{k}_high"] = lo, hi
