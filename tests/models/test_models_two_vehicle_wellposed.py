@@ -183,3 +183,38 @@ def test_a_front_keeps_the_force_it_reached_beyond_its_tested_crush():
     assert 0.6 < r.max_crush_m < 0.9
     _, ct = m.fronts(COLLAPSING)
     assert ct.stiffness(0.583) * 0.583 >= ct.stiffness(0.409) * 0.409
+
+
+#: NHTSA 7292's default two-vehicle fits: the former one (its damper forces fell with
+#: the rate: 984 kN s/m at rest, 118 N s/m at 11.7 m/s) and the refit with the rule
+V07292_FORMER = {
+    "bk1": 125772, "bk2": 1152.21, "bk3": 9007.42, "bk4": 1.01119e+06, "bx1": 0.313653,
+    "bx2": 0.684706, "bx3": 2.20054, "bc1": 983767, "bc2": 118.365, "bc3": 6466.44,
+    "bc4": 448.45, "bv1": 11.6804, "bv2": 17.3452, "bv3": 31.5, "tk1": 214151,
+    "tk2": 10985.4, "tk3": 19424, "tk4": 2407.86, "tx1": 0.211813, "tx2": 1.34878,
+    "tx3": 2.20054, "tc1": 701.729, "tc2": 57641.2, "tc3": 11881.8, "tc4": 37505.5,
+    "tv1": 9.84011, "tv2": 13.7242, "tv3": 31.5}
+V07292_REFIT = {
+    "bk1": 522.805, "bk2": 70158.1, "bk3": 476718, "bk4": 89358.6, "bx1": 0.533464,
+    "bx2": 0.622294, "bx3": 2.20054, "bc1": 100.703, "bc2": 8338.65, "bc3": 2603.01,
+    "bc4": 911.008, "bv1": 2.75073, "bv2": 15.5214, "bv3": 31.5, "tk1": 27051.2,
+    "tk2": 5009.85, "tk3": 18890.9, "tk4": 9700.58, "tx1": 0.734567, "tx2": 1.19624,
+    "tx3": 2.20054, "tc1": 8783.4, "tc2": 843.119, "tc3": 2816.2, "tc4": 117263,
+    "tv1": 4.4941, "tv2": 14.8359, "tv3": 31.5}
+
+
+@pytest.mark.parametrize("params", [V07292_FORMER, V07292_REFIT], ids=["former", "refit"])
+def test_v07292_fits_converge_with_the_step(params):
+    """1735 kg into a parked 1730 kg car at 113.4 km/h: Cm within 2 mm and the peak
+    within 2 % from dt 8e-5 to 2e-5 (the former fit's node hopped: 37.3 to 41.6 g)."""
+    m = get_model("two-vehicle")
+    got = []
+    for dt in (8e-5, 7.99999e-5, 4e-5, 2e-5):
+        t = np.arange(round(0.3 / dt) + 1) * dt
+        r = m.simulate(params, mass_kg=1735.0, speed_mps=31.5, mass2_kg=1730.0,
+                       speed2_mps=0.0, time=t)
+        got.append((r.max_crush_m, float(np.max(np.abs(r.bodies[0].a)))))
+    cm = [c for c, _ in got]
+    peak = [p for _, p in got]
+    assert max(cm) - min(cm) < 2e-3
+    assert (max(peak) - min(peak)) / max(peak) < 0.02
