@@ -54,6 +54,17 @@ def main(root: str) -> None:
     for b, ch, v in ((0, 145, d["speed_kmh"]), (1, 271, d["speed_kmh"])):
         k = analyze_channel(test, ch, speed_kmh=v).pulse.kinematics
         print(f"  ISO 18571 channel {ch}: {iso(t, np.interp(t, k.t, k.a), run.bodies[b].a)}")
+    # the series node is well posed: the result converges with the step
+    conv = []
+    for dt in (1.6e-4, 8e-5, 7.99999e-5, 4e-5, 2e-5, 1e-5):
+        tt = np.arange(round(0.3 / dt) + 1) * dt
+        r = model.simulate(d["parameters"], mass_kg=d["mass_kg"], speed_mps=d["speed_kmh"] / 3.6,
+                           mass2_kg=d["mass2_kg"], speed2_mps=d["speed2_kmh"] / 3.6, time=tt,
+                           step_check="flag")
+        conv.append(f"dt {dt:.6g}: Cm {r.max_crush_m:.5f} m, peak "
+                    f"{np.max(np.abs(r.bodies[0].a)) / 9.80665:.3f} g")
+    print("  convergence in the step: " + "; ".join(conv))
+    print(f"  separation: {[n for n in d['metrics_model'].get('notes', []) if 'part' in n]}")
 
     t0 = time.perf_counter()
     res = fit_test(root / "v10146", get_model("body-engine"), channel=93, channel2=95)
