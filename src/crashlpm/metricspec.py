@@ -76,9 +76,14 @@ class MetricSpec:
     symbol_html: str = ""
 
     @property
+    def _names_symbol(self) -> bool:
+        """Whether the name says the symbol already (``"rebound velocity"``, ``"rebound"``)."""
+        return self.symbol == "" or self.symbol.lower() in self.name.lower()
+
+    @property
     def label(self) -> str:
-        """Name and symbol for a person: ``"max dynamic crush Cm"``."""
-        return self.name if self.symbol in ("", self.name) else f"{self.name} {self.symbol}"
+        """Name and symbol for a person: ``"max dynamic crush Cm"``, ``"rebound velocity"``."""
+        return self.name if self._names_symbol else f"{self.name} {self.symbol}"
 
     @property
     def heading(self) -> str:
@@ -89,7 +94,7 @@ class MetricSpec:
     def html(self) -> str:
         """The label with its symbol in HTML (not escaped: the declaration is trusted)."""
         sym = self.symbol_html or self.symbol
-        return self.name if self.symbol in ("", self.name) else f"{self.name} {sym}"
+        return self.name if self._names_symbol else f"{self.name} {sym}"
 
     @property
     def html_heading(self) -> str:

@@ -27,15 +27,8 @@ from .common import (
 )
 from .help_text import ExamplesFormatter, examples
 
-
-def _label(key: str) -> str:
-    """The declared name, with the symbol where it is not a word of the name."""
-    spec = METRICS[key]
-    return spec.name if spec.symbol.lower() in spec.name.lower() else spec.label
-
-
 #: (key, label, unit) of the printed table: the declared metrics of a pulse
-_ROWS = [(k, _label(k), METRICS[k].unit)
+_ROWS = [(k, METRICS[k].label, METRICS[k].unit)
          for k in ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
                    "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "asi_class",
                    "thiv_kmh", "phd_g", "excursion_m", "excursion_time_s")]

@@ -53,8 +53,7 @@ class MetricMiss:
         """``"time of max crush tm: model 0.038 s, test 0.072 s (47 % off, tolerance
         10 %)"``."""
         spec = METRICS.get(self.key)
-        name = self.key if spec is None else (
-            spec.name if spec.symbol.lower() in spec.name.lower() else spec.label)
+        name = self.key if spec is None else spec.label
         unit = "" if spec is None or spec.unit in ("", "-") else f" {spec.unit}"
         off = "infinitely" if math.isinf(self.error) else f"{100 * self.error:.0f} %"
         return (f"{name}: model {self.model:.4g}{unit}, test {self.test:.4g}{unit} "

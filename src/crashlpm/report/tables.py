@@ -25,13 +25,9 @@ _TABLE_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "de
 
 
 def metric_label(key: str) -> str:
-    """A metric's row label (HTML): its declared name, with its symbol where the
-    symbol is not a word of the name already (``max dynamic crush C<sub>m</sub>``,
+    """A metric's row label (HTML): its declared label (``max dynamic crush C<sub>m</sub>``,
     ``rebound velocity``)."""
-    spec = METRIC_SPECS[key]
-    if spec.symbol.lower() in spec.name.lower():
-        return html.escape(spec.name)
-    return spec.html
+    return METRIC_SPECS[key].html
 
 
 #: (key, label, unit, scale from the key's unit to the report's): the declared ones, in
