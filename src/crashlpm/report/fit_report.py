@@ -26,6 +26,7 @@ from .. import __version__
 from . import figures as F
 from .characteristics import characteristics_figure, front_characteristics_figure
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
+from .loadcell import front_structure_section
 from .style import PALETTE, UNITS_LINE, si_text
 from .tables import average_text, metrics_table, num, parameters_table, plain, sweep_table
 from .two_body import two_body_sections
@@ -133,6 +134,9 @@ def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,
     elif d.characteristics is not None:
         figs["characteristics"] = characteristics_figure(*d.characteristics[0],
                                                          **d.characteristics[1])
+    front = front_structure_section(d.checked)  # crush work, and a load-cell wall's force
+    if front is not None and front.figure is not None:
+        figs["load_cells"] = front.figure
     figs["sweep"] = F.sweep_figure(
         [d.sweep_curve(label="prediction", colour=PALETTE["prediction"])],
         calibrated_mps=d.calibration_speeds_mps, calibrated_range_mps=d.calibrated_range_mps)
@@ -140,7 +144,7 @@ def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,
     hist = d.fit.get("history") or []
     if hist:
         figs["history"] = F.history_figure(hist)
-    page = _page(d, figs)
+    page = _page(d, figs, front=front.html if front is not None else "")
     return FitReport(html=page, figures=figs, notes=d.notes, prediction=d.sweep)
 
 
@@ -320,7 +324,7 @@ def _barrier(d: FitData):
     return b["t_s"], b["force_n"], b["elements"], d.crush, test
 
 
-def _page(d: FitData, figs) -> str:
+def _page(d: FitData, figs, *, front: str = "") -> str:
     e = html.escape
     fit, sweep = d.fit, d.sweep
     fixed = set((fit.get("space") or {}).get("fixed", {}))
@@ -344,6 +348,7 @@ def _page(d: FitData, figs) -> str:
 {rating_table(d)}
 {two_body_sections(fit)}
 <h2>Force and crush</h2>{svg['force_crush']}
+{front}
 {barrier}
 {char}
 <h2>Prediction at other speeds ({e(sweep.get('extrapolation', ''))} extrapolation)</h2>
