@@ -15,6 +15,7 @@ from .common import (
     print_json,
 )
 from .fit_summary import print_summary
+from .help_text import ExamplesFormatter, examples
 
 
 def _pairs(text: str) -> dict[str, str]:
@@ -116,9 +117,8 @@ KINDS = {
 GROUPS = {"test": "the test(s): what is read and how it is conditioned",
           "model": "the model", "search": "the search", "output": "output"}
 
-EXAMPLES = """examples:
-  crashlpm fit embedded:demo --channel 1 --out demo-fit.json
-  crashlpm fit embedded:demo embedded:demo64 --channel 1 --out two-tests.json"""
+EXAMPLES = examples("crashlpm fit embedded:demo --channel 1 --out demo-fit.json",
+                    "crashlpm fit embedded:demo embedded:demo64 --channel 1 --out two-tests.json")
 
 
 def _add_request_options(groups: dict) -> None:
@@ -154,9 +154,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "fit", help="calibrate a model to a test channel and write a fit file",
-        description="Calibrate a lumped-parameter model to a measured crash pulse and\n"
-        "write the fit file (JSON).", epilog=EXAMPLES,
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        description="Calibrate a lumped-parameter model to a measured crash pulse and "
+        "write the fit file (JSON).", epilog=EXAMPLES, formatter_class=ExamplesFormatter)
     groups = {k: p.add_argument_group(title) for k, title in GROUPS.items()}
     groups["test"].add_argument(
         "path", metavar="PATH", nargs="+",

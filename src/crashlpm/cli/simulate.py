@@ -20,7 +20,8 @@ from collections.abc import Mapping
 from ..calibrate.fitfile import load_parameters
 from ..calibrate.fitfile import positive_number as _number
 from ..errors import FormatError, InputError
-from ..metricspec import METRIC_KEYS
+from ..metricspec import METRIC_KEYS, METRICS
+from ..units import mps_to_kmh
 from .common import (
     add_model_flags,
     finite_float,
@@ -30,6 +31,7 @@ from .common import (
     print_json,
 )
 from .fit_options import add_extrapolation_option, add_fit_argument, add_speeds_option, fit_path
+from .help_text import ExamplesFormatter, examples
 from .series_out import add_series_options, check_series_options, write_simulation
 
 __all__ = ["add_parser", "run", "load_parameters", "add_run_options"]
@@ -131,7 +133,10 @@ def _first_body(args, raw, model, *, modal: bool) -> tuple[float, float | None]:
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="one run of a model with given parameters",
                        description="Simulate a lumped-parameter model with given parameters "
-                       "and print its metrics and time series.")
+                       "and print its metrics and time series.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+        "crashlpm simulate --params fit.json --speed-kmh 64 --csv run64.csv",
+        "crashlpm simulate --model kelvin-linear --params p.json --mass-kg 1500 --speed-kmh 56 --json"))
     add_run_options(p)
     p.add_argument("--scheme", default=None, choices=("verlet", "euler-seed", "rk4"),
                    help="integration scheme (default: the fit's, else verlet; euler-seed: "
@@ -182,10 +187,30 @@ def as_fit(args: argparse.Namespace, *, modal: bool = False):
     return fit, run
 
 
+def _label(key: str) -> str:
+    """A metric's declared name, with its symbol where it is not a word of the name."""
+    spec = METRICS[key]
+    return spec.name if spec.symbol.lower() in spec.name.lower() else spec.label
+
+
+def _prediction_warnings(fit, masses, args) -> tuple[list[str], list[str]]:
+    """The warnings and notes ``crashlpm predict`` gives this run (outside the
+    calibrated range, a line extrapolated or clamped, ...), in its words: the run
+    as a one-row prediction."""
+    from ..predict import predict
+
+    v2 = masses.get("speed2_mps")
+    pred = predict(fit, points=[(masses["mass_kg"], mps_to_kmh(masses["speed_mps"]))],
+                   mass2_kg=masses.get("mass2_kg"),
+                   speed2_kmh=None if v2 is None else mps_to_kmh(v2),
+                   extrapolation=args.extrapolation, scheme=args.scheme, dt_s=args.dt,
+                   duration_s=args.duration, band=False)
+    return list(pred.warnings), list(pred.notes)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..analysis import barrier_force, run_metrics
     from ..errors import ParameterError
-    from ..units import mps_to_kmh
 
     check_series_options(args)
     fit, masses = as_fit(args)
@@ -218,6 +243,8 @@ def run(args: argparse.Namespace) -> int:
         "metrics": metrics[0],
         "series": series,
     }
+    warnings, notes = _prediction_warnings(fit, masses, args) if finite else ([], [])
+    payload["warnings"] = warnings
     barrier = barrier_force(res)
     if barrier is not None:
         payload["barrier"] = barrier
@@ -228,17 +255,22 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(payload)
         return 0
-    print(f"{model.name} {model.options()}  scheme {res.scheme}, dt {res.dt_s:g} s, "
+    opts = ", ".join(f"{k} {v}" for k, v in model.options().items())
+    print(f"{model.name} ({opts}) at {mps_to_kmh(masses['speed_mps']):.4g} km/h, "
+          f"{masses['mass_kg']:g} kg; scheme {res.scheme}, dt {res.dt_s:g} s, "
           f"{res.t.size} samples")
     rows = []
     keys = METRIC_KEYS
     if any("crush_share_m" in m for m in metrics):   # two-vehicle: each car's part
         keys += ("crush_share_m",)
     for k in keys:
-        rows.append([k] + [m.get(k) for m in metrics])
-    print(format_table(["metric"] + [b.name for b in res.bodies], rows))
-    for note in res.notes:
+        rows.append([_label(k)] + [m.get(k) for m in metrics] + [METRICS[k].unit])
+    print(format_table(["metric"] + [b.name for b in res.bodies] + ["unit"], rows,
+                       align="l" + "r" * len(res.bodies) + "l"))
+    for note in dict.fromkeys([*res.notes, *notes]):
         print(f"note: {note}")
+    for w in warnings:
+        print(f"warning: {w}")
     for line in written:
         print(line)
     return 0

@@ -87,14 +87,15 @@ register(Format("ev5", lambda p, **_: read_ev5(p), "an NHTSA EV5 folder (or its 
 register(Format("iso-mme", lambda p, **_: read_isomme(p),
                 "an ISO-MME folder (or its .mme file)", aliases=("isomme", "mme"),
                 suffixes=(".mme",), marker=".mme"))
-register(Format("csv", read_csv, "a CSV file (.csv, .txt, .tsv) with its unit given",
+register(Format("csv", read_csv, "a CSV file (.csv, .txt, .tsv) whose column headers name "
+                "their unit, or with the unit given",
                 suffixes=(".csv", ".txt", ".tsv", ".dat"), options_own=True))
 
 
 def _understood() -> str:
     names = [f.describe for f in READERS.values()]
     text = ", ".join(names[:-1]) + f", or {names[-1]}" if len(names) > 1 else names[0]
-    return text.replace("with its unit given", f"with its unit given ({spell('unit')} "
+    return text.replace("with the unit given", f"with the unit given ({spell('unit')} "
                         "g or m/s2)")
 
 
@@ -148,8 +149,10 @@ def read_test(
         EV5 folder or ``.EV5`` file, ISO-MME folder or ``.mme`` file, or a
         CSV file.
     unit : str, optional
-        Unit of the CSV signal columns (``"g"`` or ``"m/s2"``); required for
-        CSV, an error for the other formats (they carry their units).
+        Unit of the CSV signal columns (``"g"`` or ``"m/s2"``); for a CSV
+        whose column headers do not name their units (``a_mps2``, ``accel [g]``:
+        see :mod:`crashlpm.io.csvtest`), required; an error for the other
+        formats (they carry their units).
     mass_kg : float, optional
         Test mass of vehicle 1, kg; overrides the file's value.
     speed_kmh : float, optional
@@ -184,10 +187,7 @@ def read_test(
     else:
         kind = detect_format(path)
     reader = READERS[kind]
-    if reader.options_own:
-        if unit is None:
-            raise InputError(f"{path}: CSV input needs the unit of its signal columns "
-                             f"({spell('unit')} 'g' or 'm/s2')")
+    if reader.options_own:  # CSV: without unit, each column's header names its own
         return reader.read(path, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh,
                            time_unit=time_unit)
     if time_unit is not None and str(time_unit).strip().lower() != "s":

@@ -32,6 +32,11 @@ so ``M1 v1 - M2 v2`` (the momentum in the bullet's direction) stays equal
 to its initial value at every sample, up to rounding. A parked target
 moves backward: its velocity in its own frame goes negative.
 
+Well posed: each front's spring force is non-decreasing in its crush up to
+the end of its stiffness line and its damper force non-decreasing in its
+rate (:mod:`crashlpm.models.damper`), so the node's force balance has one
+root for every state and the result converges with the step.
+
 ``speed2_mps`` is the target's speed toward the bullet (0: parked; negative:
 moving away, a rear impact); the closing speed must be positive.
 """
@@ -46,6 +51,7 @@ import numpy as np
 
 from ..errors import InputError
 from .base import Model, Prepared
+from .damper import well_posed
 from .elements import Element
 from .kelvin import contact_limits
 from .kernel_twovehicle import T_RBMAX, T_RTMAX, T_UBMAX, T_UTMAX, run_two_vehicle
@@ -143,8 +149,10 @@ class TwoVehicleModel(Model):
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nb = len(self.bullet.specs)
-        cb = self.bullet.coefficients(P[:, :nb], extrapolation=extrapolation)
-        ct = self.target.coefficients(P[:, nb:], extrapolation=extrapolation)
+        # both fronts' forces non-decreasing in crush and in rate: the node's balance has
+        # one root (crashlpm.models.damper)
+        cb = self._well_posed(self.bullet, P[:, :nb], extrapolation)
+        ct = self._well_posed(self.target, P[:, nb:], extrapolation)
         v2 = np.zeros(ns) if v2 is None else v2
         closing = v1 + v2
         if (closing <= 0).any():
@@ -157,6 +165,22 @@ class TwoVehicleModel(Model):
         return Prepared(n_sets=ns, masses=np.stack([m1, m2], axis=1),
                         speeds=np.stack([v1, v2], axis=1),
                         args={"cb": cb, "ct": ct, "body": body})
+
+    def fronts(self, params, *, extrapolation: str = "linear"):
+        """Both fronts' coefficients as the kernel runs them (bullet, target):
+        :class:`~crashlpm.models.elements.ElementCoefficients` of one set per row of
+        ``params`` (a mapping or a parameter matrix), with the rule of
+        :mod:`crashlpm.models.damper` applied."""
+        P = self.matrix(params)
+        nb = len(self.bullet.specs)
+        return (self._well_posed(self.bullet, P[:, :nb], extrapolation),
+                self._well_posed(self.target, P[:, nb:], extrapolation))
+
+    @staticmethod
+    def _well_posed(element: Element, cols, extrapolation: str):
+        """The element's coefficients with its spring force non-decreasing up to the end
+        of its stiffness line and its damper force non-decreasing in rate."""
+        return well_posed(element, cols, extrapolation)
 
     def _kernel(self, prep, ref, wts, code, dt, n, store, nterm):
         gate, floor = contact_limits(self.contact)
