@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "report": "report",
     "simulate": "simulate",
     "predict": "predict",
+    "collide": "collide",
     "modal": "modal",
     "bench": "bench",
     "batch": "batch",

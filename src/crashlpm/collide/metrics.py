@@ -38,7 +38,7 @@ import numpy as np
 
 from ..metrics import pulse_metrics
 from ..metrics.kinematics import mutual_crush
-from ..units import mps_to_kmh
+from ..units import G, mps_to_kmh
 
 __all__ = ["pair_result", "ACCEL_KEYS", "OWN_KEYS", "MUTUAL_KEYS"]
 
@@ -57,10 +57,12 @@ def _nan() -> float:
     return float("nan")
 
 
-def pair_result(batch, j: int, *, accel: bool = True) -> tuple[list[dict], dict, bool]:
+def pair_result(batch, j: int, *, accel: bool = True, energy=None
+                ) -> tuple[list[dict], dict, bool]:
     """``(per-car metrics, mutual metrics, separated)`` of pair ``j`` of a
     :class:`~crashlpm.models.collision.CollisionBatch`; ``accel=False`` leaves out
-    the acceleration metrics (NaN) that need the whole pulse analysis."""
+    the acceleration metrics that need the whole pulse analysis (NaN) but the
+    peak; ``energy`` is the batch's :meth:`energy_absorbed`, where computed."""
     t = batch.t
     m = batch.mass_kg[:, j]
     v0 = batch.speed_mps[:, j]
@@ -82,7 +84,7 @@ def pair_result(batch, j: int, *, accel: bool = True) -> tuple[list[dict], dict,
         after = np.array([], dtype=int)
     separated = after.size > 0
     js = int(after[0]) if separated else t.size - 1
-    energy = batch.energy_absorbed()[:, j]
+    energy = (batch.energy_absorbed() if energy is None else energy)[:, j]
     mutual = {
         "max_crush_m": mc.max_crush_m,
         "time_of_max_crush_s": tm,
@@ -99,6 +101,8 @@ def pair_result(batch, j: int, *, accel: bool = True) -> tuple[list[dict], dict,
         if accel:
             pm = pulse_metrics(t, batch.a[i, j], v0=vc).to_dict()
             d.update({k: pm[k] for k in ACCEL_KEYS})
+        else:
+            d["peak_accel_g"] = float(np.abs(batch.a[i, j]).max() / G)
         k_max = int(np.argmax(u[i]))
         peak = float(energy[i].max())
         d.update(

@@ -91,6 +91,8 @@ class Collision:
         Paths whose band was clipped into the metric's domain.
     allowance : dict
         ``{path: half-width}`` of the model-form allowance added on each side.
+    fits : (Fit, Fit)
+        The two fits.
     members : (int, int)
         Members of each fit in the band (the best set included).
     pairs_lost : int
@@ -115,6 +117,7 @@ class Collision:
     warnings: tuple[str, ...]
     run: Any = field(repr=False)
     allowance: dict = field(default_factory=dict, repr=False)
+    fits: tuple = field(default=(), repr=False)
 
     @property
     def t(self) -> np.ndarray:

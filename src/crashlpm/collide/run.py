@@ -57,15 +57,18 @@ def _mass(m, fit: Fit, name: str) -> float:
     return float(m)
 
 
+#: fit-file keys a collision does not read (the test pulse, the optimizer's record):
+#: left out of the members' fits, each of which is a checked copy of the fit
+_UNREAD = ("test_pulse", "history", "stages", "space", "optimizer_settings", "provenance")
+
+
 def _members(fit: Fit) -> list[Fit]:
     """The fit and its members (each a Fit of its own, see ``Fit.members``)."""
-    members = getattr(fit, "members", None)
-    if members is None:   # TEMPORARY until Fit.members lands
-        ens = [m for m in fit.ensemble or [] if isinstance(m, dict) and "parameters" in m
-               and m.get("origin") != "best"]
-        base = fit.replace(ensemble=None)
-        return [fit, *(base.replace(parameters=dict(m["parameters"])) for m in ens)]
-    return [fit, *members()]
+    if not fit.ensemble:
+        return [fit]
+    lean = Fit.from_dict({k: v for k, v in fit.data.items() if k not in _UNREAD},
+                         source=fit.source)
+    return [fit, *lean.members()]
 
 
 def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float | None = None,
@@ -131,7 +134,8 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
         if separated or duration_s is not None or duration >= MAX_DURATION_S:
             break
         duration = min(2.0 * duration, MAX_DURATION_S)
-    results = [(cars, mutual)] + [pair_result(batch, j, accel=False)[:2]
+    energy = batch.energy_absorbed()
+    results = [(cars, mutual)] + [pair_result(batch, j, accel=False, energy=energy)[:2]
                                   for j in range(1, batch.n_sets)]
     ens, lost = ensemble_band(results) if band else ({}, 0)
     widths: dict[str, float] = {}
@@ -157,7 +161,8 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
     return Collision(vehicles=tuple(vehicles), metrics=mutual, band=band_out, band_ensemble=ens,
                      band_clipped=clipped, members=(len(fits_a), len(fits_b)),
                      pairs_lost=lost, separated=separated, warnings=tuple(warnings),
-                     run=_simulation(batch, (fa, fb), mutual, dt), allowance=widths)
+                     run=_simulation(batch, (fa, fb), mutual, dt), allowance=widths,
+                     fits=(fa, fb))
 
 
 def _simulation(batch, fits, mutual: dict, dt: float) -> SimulationResult:

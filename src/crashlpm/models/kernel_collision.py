@@ -52,7 +52,6 @@ Not public: use :func:`crashlpm.collide.collide`.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from .kernel_sdof import (
