@@ -9,6 +9,9 @@
 * a mass outside its fit's calibrated mass range;
 * fits of different objectives or sample steps (their fronts were not
   identified alike);
+* a front whose damper force falls with its crush rate (a Kelvin damping
+  line that falls faster than ``1/v``): the interface's force balance then
+  may have several roots (see :mod:`crashlpm.models.kernel_collision`);
 * fronts that had not parted when the run ended, and member pairs left out
   of the band.
 """
@@ -17,7 +20,23 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["collision_warnings"]
+import numpy as np
+
+__all__ = ["collision_warnings", "falling_damper"]
+
+
+def falling_damper(fit, top_mps: float) -> float | None:
+    """The lowest crush rate (m/s) in ``[-top_mps, top_mps]`` (loading and the
+    rebound) at which the fit's damper force falls as the rate rises, or None (none
+    falls, or the model has no damper line)."""
+    model = fit.get_model()
+    if not hasattr(model, "damper_force"):
+        return None
+    top = max(top_mps, 1e-6)
+    v = np.linspace(-top, top, 1601)
+    f = np.asarray(model.damper_force(fit.parameters, v), dtype=float)
+    drop = np.flatnonzero(np.diff(f) < -1e-9 * max(float(np.abs(f).max()), 1.0))
+    return None if drop.size == 0 else float(v[drop[0]])
 
 
 def _name(i: int, fit) -> str:
@@ -68,6 +87,13 @@ def collision_warnings(fits, vehicles, tested, mutual: dict, *, separated: bool,
             out.append(f"{who}: mass {car.mass_kg:g} kg is {car.mass_kg / fit.mass_kg:.2f} "
                        f"times its test mass {fit.mass_kg:g} kg (calibrated {lo_m:g} to "
                        f"{hi_m:g} kg): the front is assumed the same on a car of another mass")
+        falls = falling_damper(fit, mutual["closing_speed_kmh"] / 3.6)
+        if falls is not None:
+            out.append(f"{who}: its damper force falls with its crush rate at "
+                       f"{falls:.3g} m/s: the force balance between the fronts may then hold "
+                       "at several crush rates and the split between them is not unique "
+                       "(the solve takes one); a damper whose force rises with the rate "
+                       "makes the collision well posed")
     oa, ob = (_objective(f) for f in fits)
     if oa != ob:
         out.append(f"the fits were calibrated with different objectives ({oa} and {ob}): "

@@ -16,6 +16,7 @@ from ..errors import FormatError, InputError
 from .csvtest import read_csv, vehicle_from_options
 from .ev5 import read_ev5
 from .isomme import read_isomme
+from .nhtsa_tsv import read_nhtsa_tsv, tsv_name
 from .test import CrashTest
 from .text import path_kind
 
@@ -23,7 +24,7 @@ __all__ = ["read_test", "detect_format", "FORMATS"]
 
 #: format names accepted by ``fmt`` (aliases map to the first spelling)
 FORMATS = {"ev5": "ev5", "nhtsa": "ev5", "csv": "csv", "iso-mme": "iso-mme",
-           "isomme": "iso-mme", "mme": "iso-mme"}
+           "isomme": "iso-mme", "mme": "iso-mme", "nhtsa-tsv": "nhtsa-tsv"}
 _CSV_SUFFIXES = (".csv", ".txt", ".tsv", ".dat")
 _UNDERSTOOD = ("an NHTSA EV5 folder (or its .EV5 file), an ISO-MME folder (or its .mme "
                "file), or a CSV file (.csv, .txt, .tsv) with unit= given")
@@ -50,6 +51,8 @@ def detect_format(path: str | os.PathLike[str]) -> str:
         if ".mme" in suffixes:
             return "iso-mme"
         raise FormatError(f"folder holds no .EV5 or .mme file; expected {_UNDERSTOOD}", path=p)
+    if tsv_name(p) is not None:
+        return "nhtsa-tsv"
     suffix = p.suffix.lower()
     if suffix == ".ev5":
         return "ev5"
@@ -112,6 +115,8 @@ def read_test(
             raise FormatError("no such file or folder", path=path)
     else:
         kind = detect_format(path)
+    if kind == "nhtsa-tsv":
+        return read_nhtsa_tsv(path, unit=unit, mass_kg=mass_kg, speed_kmh=speed_kmh)
     if kind == "csv":
         if unit is None:
             raise InputError(

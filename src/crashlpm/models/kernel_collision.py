@@ -15,26 +15,36 @@ model, in the parameter layout of :mod:`crashlpm.models.kernel_sdof`
 law, read here for one set at a time): its force-crush curve, rate law on
 its *own* crush rate, its own unloading curve and permanent set.
 
-The interface. Over a step ``h`` the fronts' crush rates are taken as
-backward differences, ``u_i' = (u_i - u_i^n) / h`` (the node is solved
-implicitly, since a massless node makes the split stiff), and the new
-split solves the force balance
+The interface. The node is solved implicitly (a massless node makes the
+split stiff): over a step ``h`` each front's crush rate is the second-order
+backward difference (BDF2) of its crush, ``u_i' = (3 u_i - 4 u_i^n + u_i^(n-1))
+/ (2 h) = kr (u_i - u_i*)`` with ``kr = 3 / (2 h)``, and the new split solves
+the force balance
 
-    ``g(u) = F_a(u, (u - u_a^n) / h) - F_b(alpha - u, (alpha - u - u_b^n) / h) = 0``
+    ``g(u) = F_a(u, kr (u - u_a*)) - F_b(alpha - u, kr (alpha - u - u_b*)) = 0``
 
 Each front's force is non-decreasing in its own crush rate (a rate factor
-``1 + (r/C)^(1/p)``, a viscous ``c r``, a damping line whose force ``c(r)
-r`` does not fall), and, on its unloading curve, increasing in its crush;
-with the rate through ``1/h`` that makes ``F_a`` non-decreasing in ``u``
-and ``F_b`` non-increasing, so ``g`` is non-decreasing: the balance has one
-root (one interval where both forces are rate-free and flat). A force
-that jumps (a front whose curve starts at ``f0 > 0``: it does not crush
-until the force reaches ``f0``) makes ``g`` jump through zero; the root is
-then the jump, and ``F`` the other front's force there. The root is
-bracketed and found by a safeguarded regula falsi (Illinois), to 1e-12 m.
-A rate-free front whose force-crush curve falls (a buckling structure)
-can make ``g`` fall too; the solve still returns a balanced state inside
-the bracket (the first it meets).
+``1 + (r/C)^(1/p)`` and a viscous ``c r`` act while it crushes, its
+unloading curve is rate-free; a Kelvin damper ``c(r) r`` whose force does
+not fall with the rate), and, on its unloading curve, increasing in its
+crush; with the rate through ``kr`` that makes ``F_a`` non-decreasing in
+``u`` and ``F_b`` non-increasing, so ``g`` is non-decreasing: the balance
+has one root (one interval where both forces are rate-free and flat). A
+force that jumps (a front whose curve starts at ``f0 > 0``: it does not
+crush until the force reaches ``f0``) makes ``g`` jump through zero; the
+root is then the jump, and ``F`` the other front's force there. The root
+is bracketed and found by a safeguarded regula falsi (Illinois), to
+1e-12 m. A rate-free front whose force-crush curve falls (a buckling
+structure), or a Kelvin damping line whose force falls with the rate, can
+make ``g`` fall too; the solve still returns a balanced state inside the
+bracket (the first it meets), and :mod:`crashlpm.collide` warns of such a
+damper.
+
+At contact both fronts are at zero crush and the closing rate splits where
+``F_a(0, r) = F_b(0, v_c - r)`` (by bisection; a front whose force at zero
+crush exceeds the other's at the whole closing rate stays rigid): the
+force at contact is that balance's, as a barrier test's is ``F(0, v0)``,
+and the rates give the crushes one step before contact for BDF2.
 
 Contact: each front's free crush ``uf_i`` is where it would be with no
 force (its permanent set while unloading; a front with a damper recovers
@@ -128,9 +138,10 @@ def _force(par, j, plastic, nh, u, r, xm, fm):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
-def _free(par, j, plastic, nh, un, h, xm, fm):
-    """Crush of a front carrying no force at the end of a step from ``un``."""
-    f0, _ = _force(par, j, plastic, nh, un, 0.0, xm, fm)
+def _free(par, j, plastic, nh, un, kr, us, xm, fm):
+    """Crush of a front carrying no force at the end of a step from ``un`` (its
+    crush rate ``kr (u - us)``)."""
+    f0, _ = _force(par, j, plastic, nh, un, kr * (un - us), xm, fm)
     if f0 <= 0.0:
         return un
     if plastic >= 2 and un <= xm:
@@ -143,7 +154,7 @@ def _free(par, j, plastic, nh, un, h, xm, fm):
         if hi - lo <= _TOL_M:
             break
         mid = 0.5 * (lo + hi)
-        f, _ = _force(par, j, plastic, nh, mid, (mid - un) / h, xm, fm)
+        f, _ = _force(par, j, plastic, nh, mid, kr * (mid - us), xm, fm)
         if f > 0.0:
             hi = mid
         else:
@@ -152,13 +163,14 @@ def _free(par, j, plastic, nh, un, h, xm, fm):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _balance(pa, pb, j, ka, kb, alpha, ua, ub, h, xa, fa, xb, fb, lo, hi):
+def _balance(pa, pb, j, ka, kb, alpha, ua, ub, kr, xa, fa, xb, fb, lo, hi):
     """Split ``u_a`` and force of the interface, the root of ``g`` in ``[lo, hi]``
-    (``g(lo) <= 0 <= g(hi)``: at ``lo`` front a is free, at ``hi`` front b)."""
+    (``g(lo) <= 0 <= g(hi)``: at ``lo`` front a is free, at ``hi`` front b); each
+    front's crush rate at ``u`` is ``kr (u - u_i*)`` with ``ua``, ``ub`` the ``u_i*``."""
     pla, nha = int(ka[K_PLASTIC, j]), (pa.shape[0] - P_HINGE) // 4
     plb, nhb = int(kb[K_PLASTIC, j]), (pb.shape[0] - P_HINGE) // 4
-    ga = -_force(pb, j, plb, nhb, alpha - lo, (alpha - lo - ub) / h, xb, fb)[0]
-    gb = _force(pa, j, pla, nha, hi, (hi - ua) / h, xa, fa)[0]
+    ga = -_force(pb, j, plb, nhb, alpha - lo, kr * (alpha - lo - ub), xb, fb)[0]
+    gb = _force(pa, j, pla, nha, hi, kr * (hi - ua), xa, fa)[0]
     a, b = lo, hi
     side = 0
     for it in range(_MAX_IT):
@@ -170,8 +182,8 @@ def _balance(pa, pb, j, ka, kb, alpha, ua, ub, h, xa, fa, xb, fb, lo, hi):
             m = b - gb * (b - a) / (gb - ga)
             if not (a < m < b):
                 m = 0.5 * (a + b)
-        fam = _force(pa, j, pla, nha, m, (m - ua) / h, xa, fa)[0]
-        fbm = _force(pb, j, plb, nhb, alpha - m, (alpha - m - ub) / h, xb, fb)[0]
+        fam = _force(pa, j, pla, nha, m, kr * (m - ua), xa, fa)[0]
+        fbm = _force(pb, j, plb, nhb, alpha - m, kr * (alpha - m - ub), xb, fb)[0]
         gm = fam - fbm
         if gm == 0.0:
             return m, fam
@@ -187,13 +199,45 @@ def _balance(pa, pb, j, ka, kb, alpha, ua, ub, h, xa, fa, xb, fb, lo, hi):
             side = 1
     # the force: inside both fronts' forces at the two ends of the bracket (a jump
     # of one front's force leaves the other's, which is continuous)
-    f_aa = _force(pa, j, pla, nha, a, (a - ua) / h, xa, fa)[0]
-    f_ab = _force(pa, j, pla, nha, b, (b - ua) / h, xa, fa)[0]
-    f_ba = _force(pb, j, plb, nhb, alpha - a, (alpha - a - ub) / h, xb, fb)[0]
-    f_bb = _force(pb, j, plb, nhb, alpha - b, (alpha - b - ub) / h, xb, fb)[0]
+    # (at an end of the bracket a front is at its free crush: no force from that side,
+    # whatever it jumps to there)
+    f_aa = 0.0 if a == lo else _force(pa, j, pla, nha, a, kr * (a - ua), xa, fa)[0]
+    f_ab = _force(pa, j, pla, nha, b, kr * (b - ua), xa, fa)[0]
+    f_ba = _force(pb, j, plb, nhb, alpha - a, kr * (alpha - a - ub), xb, fb)[0]
+    f_bb = 0.0 if b == hi else _force(pb, j, plb, nhb, alpha - b, kr * (alpha - b - ub),
+                                      xb, fb)[0]
     low = max(f_aa, f_bb)
     high = min(f_ba, f_ab)
     return 0.5 * (a + b), 0.5 * (low + high) if high >= low else 0.5 * (f_aa + f_ba)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _contact(pa, pb, pla, nha, plb, nhb, j, vc):
+    """Crush rate of front a and the force at contact (both fronts at zero crush):
+    the root of ``F_a(0, r) - F_b(0, vc - r)`` over ``r`` in ``[0, vc]`` (a front whose
+    force at zero crush is above the other's at the whole closing rate stays rigid)."""
+    ga = _force(pa, j, pla, nha, 0.0, 0.0, 0.0, 0.0)[0] - \
+        _force(pb, j, plb, nhb, 0.0, vc, 0.0, 0.0)[0]
+    if ga >= 0.0:
+        return 0.0, _force(pb, j, plb, nhb, 0.0, vc, 0.0, 0.0)[0]
+    gb = _force(pa, j, pla, nha, 0.0, vc, 0.0, 0.0)[0] - \
+        _force(pb, j, plb, nhb, 0.0, 0.0, 0.0, 0.0)[0]
+    if gb <= 0.0:
+        return vc, _force(pa, j, pla, nha, 0.0, vc, 0.0, 0.0)[0]
+    lo, hi = 0.0, vc
+    for _ in range(_MAX_IT):
+        if hi - lo <= 1e-12 * vc:
+            break
+        m = 0.5 * (lo + hi)
+        g = _force(pa, j, pla, nha, 0.0, m, 0.0, 0.0)[0] - \
+            _force(pb, j, plb, nhb, 0.0, vc - m, 0.0, 0.0)[0]
+        if g < 0.0:
+            lo = m
+        else:
+            hi = m
+    r = 0.5 * (lo + hi)
+    return r, 0.5 * (_force(pa, j, pla, nha, 0.0, r, 0.0, 0.0)[0]
+                     + _force(pb, j, plb, nhb, 0.0, vc - r, 0.0, 0.0)[0])
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -230,24 +274,35 @@ def collision_kernel(pa, pb, ka, kb, minv, speed, cfg, out, track):
         ma, mb = minv[0, j], minv[1, j]
         sa, sb = 0.0, 0.0
         wa, wb = speed[0, j], speed[1, j]
-        aa, ab = 0.0, 0.0
-        ua, ub, ra, rb, f = 0.0, 0.0, 0.0, 0.0, 0.0
+        ua, ub = 0.0, 0.0
         xa, fa, xb, fb = 0.0, 0.0, 0.0, 0.0
+        # at contact: the rates' split and the force (a front whose curve starts
+        # above zero force pushes from the first instant)
+        ra, f = _contact(pa, pb, pla, nha, plb, nhb, j, wa + wb)
+        rb = wa + wb - ra
+        aa, ab = -f * ma, -f * mb
+        # the crushes one step before contact, on the rates at contact (for BDF2)
+        pua, pub = -h * ra, -h * rb
+        kr = 1.5 / h
         for i in range(n):
             if i > 0:
                 sa += wa * h + hh * aa
                 sb += wb * h + hh * ab
                 alpha = sa + sb
-                ufa = _free(pa, j, pla, nha, ua, h, xa, fa)
-                ufb = _free(pb, j, plb, nhb, ub, h, xb, fb)
+                # crush rates by BDF2, r = (3 u - 4 u_n + u_(n-1)) / (2 h) = kr (u - u*)
+                usa = (4.0 * ua - pua) / 3.0
+                usb = (4.0 * ub - pub) / 3.0
+                ufa = _free(pa, j, pla, nha, ua, kr, usa, xa, fa)
+                ufb = _free(pb, j, plb, nhb, ub, kr, usb, xb, fb)
                 if alpha > ufa + ufb:
-                    una, f = _balance(pa, pb, j, ka, kb, alpha, ua, ub, h, xa, fa, xb, fb,
+                    una, f = _balance(pa, pb, j, ka, kb, alpha, usa, usb, kr, xa, fa, xb, fb,
                                       ufa, alpha - ufb)
                     unb = alpha - una
                 else:
                     una, unb, f = ufa, ufb, 0.0
-                ra = (una - ua) / h
-                rb = (unb - ub) / h
+                ra = kr * (una - usa)
+                rb = kr * (unb - usb)
+                pua, pub = ua, ub
                 ua, ub = una, unb
                 if ua >= xa:
                     xa = ua
