@@ -42,6 +42,9 @@ __all__ = ["ensemble_band", "car_allowance", "widen_band", "clip_paths"]
 #: the mutual keys that follow from momentum alone (no allowance)
 _EXACT = ("closing_speed_kmh", "common_velocity_mps")
 _TIMES = ("time_of_max_crush_s", "separation_time_s")
+#: physical domains of the collision's own keys (energies, speeds, forces and times
+#: are >= 0 otherwise)
+_OWN_DOMAINS = {"crush_share": (0.0, 1.0), "common_velocity_mps": (-math.inf, math.inf)}
 
 
 def _paths(cars: list[dict], mutual: dict) -> dict[str, float]:
@@ -134,10 +137,9 @@ def clip_paths(band: dict, speeds_mps) -> tuple[dict, tuple[str, ...]]:
             was = nlo != lo or nhi != hi
         elif key in METRICS:
             nlo, nhi, was = clip_band(key, lo, hi)
-        else:   # the collision's own keys: energies, speeds, shares, forces and times
-            nlo, nhi = max(lo, 0.0), hi
-            if key == "crush_share":
-                nhi = min(hi, 1.0)
+        else:   # the collision's own keys
+            dom = _OWN_DOMAINS.get(key, (0.0, math.inf))
+            nlo, nhi = min(max(lo, dom[0]), dom[1]), max(min(hi, dom[1]), dom[0])
             was = nlo != lo or nhi != hi
         out[path] = (nlo, nhi)
         if was:
