@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError, InputError
+from ..units import kmh_to_mps, mps_to_kmh
+from .envelope import envelope_findings, envelope_term, tested_crush
 from .fitfile import load_fit
 from .guards import (
     Finding,
@@ -143,7 +145,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             mass2_kg: float | None = None,
             duration_s: float | None = None, scheme: str | None = None,
             dt_s: float | None = None, crush_limit_m: float | None = None,
-            band: bool = True) -> Prediction:
+            band: bool = True, tested_crush_m=None) -> Prediction:
     """Run a calibrated model at other speeds and masses.
 
     Parameters
@@ -179,6 +181,10 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         Run the fit's ensemble too (when it has one) and give every row a
         ``band``, ``{metric key: (low, high)}`` over the ensemble (see
         :mod:`crashlpm.predict.band`).
+    tested_crush_m : mapping, optional
+        ``{front: m}``, the largest crush of the calibration tests that the
+        rows' ``envelope`` compares with (default: the fit's own,
+        :func:`crashlpm.predict.envelope.tested_crush`).
 
     Returns
     -------
@@ -199,7 +205,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
     if speeds_mps is not None:
         if speeds_kmh is not None:
             raise InputError("give speeds_kmh or speeds_mps, not both")
-        speeds_kmh = [v * 3.6 for v in _values(speeds_mps, "speeds_mps")]
+        speeds_kmh = [mps_to_kmh(v) for v in _values(speeds_mps, "speeds_mps")]
     if points is not None:
         if speeds_kmh is not None or masses_kg is not None:
             raise InputError("give either points or speeds_kmh/masses_kg, not both")
@@ -217,7 +223,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         speed2_kmh=_scalar(speed2_kmh, "speed2_kmh", positive=False),
         speed2_mps=_scalar(speed2_mps, "speed2_mps", positive=False))
     m2 = second.get("mass2_kg")
-    v2 = None if "speed2_mps" not in second else second["speed2_mps"] * 3.6
+    v2 = None if "speed2_mps" not in second else mps_to_kmh(second["speed2_mps"])
     scheme = fi.scheme if scheme is None else scheme
     if scheme not in SCHEMES:
         raise InputError(f"unknown scheme {scheme!r} (expected {', '.join(SCHEMES)})")
@@ -232,6 +238,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
                               f"{fi.metrics_model.get('time_of_max_crush_s')!r} s sets the run "
                               f"length: {exc}", path=fi.source) from None
     limit = DEFAULT_CRUSH_LIMIT if crush_limit_m is None else crush_limit_m
+    tested = dict(tested_crush(fi) if tested_crush_m is None else tested_crush_m)
 
     ends = line_ends(model, fi.parameters)
     engine, ep, erule = engine_setup(model, fi.parameters, rule)
@@ -240,7 +247,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
     kw: dict[str, Any] = {k: second[k] for k in ("mass2_kg", "speed2_mps") if k in second}
     batch = engine.simulate_batch(
         P, mass_kg=np.array([g[0] for g in grid]),
-        speed_mps=np.array([g[1] for g in grid]) / 3.6, dt=dt, duration=duration,
+        speed_mps=kmh_to_mps(np.array([g[1] for g in grid])), dt=dt, duration=duration,
         scheme=scheme, extrapolation=erule, crush_limit_m=limit, **kw)
 
     run = _Run(model=model, engine=engine, engine_params=ep, engine_rule=erule, ends=ends,
@@ -255,8 +262,19 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         outside = bool(warn)
         # the speed at which the bodies meet: a target's own speed adds to the bullet's
         v_other = (v2 or 0.0) if getattr(model, "second_speed", False) else 0.0
-        closing = (v + v_other) / 3.6
+        closing = kmh_to_mps(v + v_other)
         metrics, metrics2, more, extrap, t_max = _run_checks(run, res, closing)
+        terms = {} if (res.diverged or res.nonfinite) else envelope_term(
+            model, res, tested, params=fi.parameters)
+        beyond = envelope_findings(terms)
+        more = more + [Finding(f"envelope:{front}", text,
+                               ("crush" if front == "front" else f"{front} crush")
+                               + " up to {top} cm beyond the largest crush of the calibration "
+                               "tests: outside the tested envelope, the structure there is "
+                               "unknown", 100 * d) for front, text, d in beyond]
+        outside_env = bool(beyond) or bool(res.diverged or res.nonfinite)
+        if beyond:
+            extrap = [*extrap, "crush"]
         warn = warn + more
         flags = {"diverged": bool(res.diverged), "nonfinite": bool(res.nonfinite),
                  "unphysical": bool(res.unphysical), "outside_range": outside,
@@ -269,6 +287,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             asi_class=metrics.get("asi_class"), model_crush_m=float(batch.max_crush_m[j]),
             model_crush_time_s=t_max, flags=flags, extrapolated=tuple(extrap),
             warnings=tuple(f.text for f in warn), metrics2=metrics2,
+            envelope="outside" if outside_env else "inside", envelope_terms=terms or None,
             calibration_point=(abs(v - cal_v) <= 1e-3 * cal_v and abs(m - cal_m) <= 1e-3 * cal_m))
         rows.append(row)
         found.append((f"{v:g}" if one_mass else f"{v:g} km/h at {m:g} kg", warn))
@@ -279,7 +298,7 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         if e.falling:
             unit = e.unit
             z = e.zero_at
-            extra = f" ({z * 3.6:.4g} km/h)" if e.line == "damping" and e.prefix == "" else ""
+            extra = f" ({mps_to_kmh(z):.4g} km/h)" if e.line == "damping" and e.prefix == "" else ""
             notes.append(f"the {e.label()} falls beyond {e.end_name} = {e.end:.4g} {unit}; "
                          f"continued linearly it reaches zero at {z:.4g} {unit}{extra}")
     out = Prediction(
@@ -288,12 +307,13 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
         calibrated_range=dict(fi.calibrated_range), extrapolation=rule,
         calibration_extrapolation=fi.extrapolation, scheme=scheme, dt_s=float(dt),
         duration_s=float(duration), rows=tuple(rows), warnings=tuple(warnings),
-        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch)
+        notes=tuple(notes), line_ends=ends, source=fi.source, batch=batch,
+        tested_crush_m=tested)
     if band and fi.ensemble:
         from .band import with_band
 
         out = with_band(out, fi, grid, dict(
             extrapolation=rule, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
             mass2_kg=mass2_kg, duration_s=duration, scheme=scheme, dt_s=dt,
-            crush_limit_m=crush_limit_m))
+            crush_limit_m=crush_limit_m, tested_crush_m=tested))
     return out
