@@ -22,6 +22,15 @@ What a collision prediction does not know comes from both cars:
   cars' peaks. The common velocity and the closing speed follow from
   momentum alone and have none.
 
+* **beyond each car's tested crush** (:mod:`crashlpm.predict.envelope`, the
+  prediction's own term): where the collision drives a car's front past
+  the largest crush its barrier test(s) reached, the work the front does
+  beyond it is taken up by the stiffest (a block at the front's elastic
+  stiffness) and the softest (the tested force held) continuations a real
+  front has; the car's crush band holds both, its time band their times,
+  its peak band the stiffest one's peak, and the mutual crush band the
+  sum of both cars' extensions.
+
 Every band stays inside its metric's physical domain: the spec's metrics
 through :func:`crashlpm.metricspec.clip_band`; a car's velocity after the
 collision (its ``rebound_velocity_mps``, which is positive when the car goes
@@ -37,7 +46,8 @@ import numpy as np
 
 from ..predict.allowance import allowance, calibration_points, form_coefficient
 
-__all__ = ["ensemble_band", "car_allowance", "widen_band", "clip_paths"]
+__all__ = ["ensemble_band", "car_allowance", "widen_band", "clip_paths", "envelope_of",
+           "with_envelope"]
 
 #: the mutual keys that follow from momentum alone (no allowance)
 _EXACT = ("closing_speed_kmh", "common_velocity_mps")
@@ -145,3 +155,56 @@ def clip_paths(band: dict, speeds_mps) -> tuple[dict, tuple[str, ...]]:
         if was:
             clipped.append(path)
     return out, tuple(clipped)
+
+
+def envelope_of(fit, vehicle, tested_m: float):
+    """The prediction's :class:`~crashlpm.predict.envelope.EnvelopeTerm` of one car's
+    front in the collision (None inside its envelope or without a tested crush)."""
+    from ..models.results import BodyResponse, SimulationResult
+    from ..predict.envelope import FRONT, envelope_term
+
+    if not (math.isfinite(tested_m) and tested_m > 0):
+        return None
+    # the car's front as a barrier run sees it: its own crush, its crush rate, the force
+    t = vehicle.t
+    rate = np.gradient(vehicle.crush, t)
+    body = BodyResponse(name="vehicle", mass_kg=vehicle.mass_kg,
+                        speed_mps=vehicle.speed_kmh / 3.6, x=vehicle.crush, v=rate,
+                        a=vehicle.acceleration, force=vehicle.force)
+    res = SimulationResult(model=fit.model, parameters=dict(fit.parameters),
+                           options=dict(fit.model_options), t=t, bodies=(body,),
+                           scheme="verlet", dt_s=float(t[1] - t[0]),
+                           extrapolation="linear-floor", diverged=False, nonfinite=False,
+                           unphysical=False, max_crush_m=float(np.max(vehicle.crush)))
+    term = envelope_term(fit.get_model(), res, {FRONT: tested_m},
+                         params=fit.parameters).get(FRONT)
+    return term if term is not None and term.outside else None
+
+
+def with_envelope(band: dict, terms) -> dict:
+    """``band`` grown to hold each car's continuations beyond its tested crush."""
+    out = dict(band)
+
+    def grow(path, lo, hi):
+        old = out.get(path)
+        if old is None or old[0] is None or not (math.isfinite(lo) and math.isfinite(hi)):
+            return
+        out[path] = (min(old[0], lo), max(old[1], hi))
+
+    more_lo = more_hi = 0.0
+    for i, e in enumerate(terms):
+        if e is None:
+            continue
+        grow(f"vehicles.{i}.max_crush_m", e.crush_low_m, e.crush_high_m)
+        if math.isfinite(e.time_low_s) and math.isfinite(e.time_high_s):
+            grow(f"vehicles.{i}.time_of_max_crush_s", e.time_low_s, e.time_high_s)
+        if math.isfinite(e.peak_high_g):
+            old = out.get(f"vehicles.{i}.peak_accel_g")
+            if old is not None and old[0] is not None:
+                out[f"vehicles.{i}.peak_accel_g"] = (old[0], max(old[1], e.peak_high_g))
+        more_lo += max(e.crush_m - e.crush_low_m, 0.0)
+        more_hi += max(e.crush_high_m - e.crush_m, 0.0)
+    old = out.get("metrics.max_crush_m")
+    if old is not None and old[0] is not None and (more_lo or more_hi):
+        out["metrics.max_crush_m"] = (old[0] - more_lo, old[1] + more_hi)
+    return out

@@ -53,8 +53,10 @@ class TestedFront:
     Attributes
     ----------
     crush_m : float
-        Largest crush any calibration test reached (the tests' measured Cm,
-        else the model's at the test), m; NaN when the fit records none.
+        Largest crush any calibration test reached, as a prediction of the fit
+        takes it (:func:`crashlpm.predict.envelope.tested_crush`: the model
+        run again at each test, and the test's measured Cm where larger), m;
+        NaN when the fit records no test.
     energy_j : tuple of float
         Each test's kinetic energy ``m v^2 / 2`` (all of it into the front
         at its largest crush, against a rigid barrier), J.
@@ -73,6 +75,8 @@ def _finite(x) -> bool:
 
 def tested_front(fit) -> TestedFront:
     """:class:`TestedFront` of a fit, from its ``tests`` (several) or its own keys."""
+    from ..predict.envelope import FRONT, tested_crush
+
     tests = fit.data.get("tests")
     rows = []
     if isinstance(tests, Sequence) and tests:
@@ -90,6 +94,9 @@ def tested_front(fit) -> TestedFront:
             crush.append(float(c))
     speeds = tuple(float(r[0]) for r in rows)
     masses = tuple(float(r[1]) for r in rows)
+    if crush:   # the prediction's own envelope (a hand-written fit: none)
+        crush.append(tested_crush(fit).get(FRONT, math.nan))
+        crush = [c for c in crush if math.isfinite(c)]
     return TestedFront(crush_m=max(crush) if crush else math.nan,
                        energy_j=tuple(0.5 * m * (v / 3.6) ** 2 for v, m in zip(speeds, masses)),
                        speeds_kmh=speeds, masses_kg=masses)

@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..models.collision import Front, run_collision
 from ..models.results import BodyResponse, SimulationResult
 from ..units import kmh_to_mps
-from .band import clip_paths, ensemble_band, widen_band
+from .band import clip_paths, ensemble_band, envelope_of, widen_band, with_envelope
 from .checks import collision_warnings
 from .fronts import front_of_fit, tested_front
 from .metrics import pair_result
@@ -138,12 +138,6 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
     results = [(cars, mutual)] + [pair_result(batch, j, accel=False, energy=energy)[:2]
                                   for j in range(1, batch.n_sets)]
     ens, lost = ensemble_band(results) if band else ({}, 0)
-    widths: dict[str, float] = {}
-    if band:
-        wide, widths = widen_band(ens, (fa, fb), cars, mutual, (ma, mb))
-        band_out, clipped = clip_paths(wide, speeds)
-    else:
-        band_out, clipped = {}, ()
     tested = (tested_front(fa), tested_front(fb))
     vehicles = []
     for i, (fit, m, v) in enumerate(((fa, ma, va), (fb, mb, vb))):
@@ -156,6 +150,14 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
             extrapolated=("crush",) if outside else (), tested_crush_m=tc, t=batch.t,
             crush=batch.u[i, 0], velocity=batch.w[i, 0], acceleration=batch.a[i, 0],
             force=batch.force[0]))
+    widths: dict[str, float] = {}
+    if band:
+        wide, widths = widen_band(ens, (fa, fb), cars, mutual, (ma, mb))
+        terms = [envelope_of(f, car, t.crush_m) if math.isfinite(car.metrics["max_crush_m"])
+                 else None for f, car, t in zip((fa, fb), vehicles, tested)]
+        band_out, clipped = clip_paths(with_envelope(wide, terms), speeds)
+    else:
+        band_out, clipped = {}, ()
     warnings = collision_warnings((fa, fb), vehicles, tested, mutual, separated=separated,
                                   lost=lost, pairs=batch.n_sets, duration_s=duration)
     return Collision(vehicles=tuple(vehicles), metrics=mutual, band=band_out, band_ensemble=ens,
