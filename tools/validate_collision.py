@@ -53,9 +53,10 @@ def _seed(name: str, speed: float) -> int:
     return zlib.crc32(f"collide/{name}/{speed:g}".encode()) % 100_000
 
 
-def fit_car(name: str, tests: int, work: Path) -> dict:
-    """crashlpm's default fit of one reference car on its own barrier test(s)."""
-    out = work / f"fit_{name}_{tests}.json"
+def fit_car(name: str, tests: int, work: Path, *, forms: bool = False) -> dict:
+    """crashlpm's default fit of one reference car on its own barrier test(s) (with
+    ``forms``: its ensemble holds the other model forms too)."""
+    out = work / f"fit_{name}_{tests}{'_forms' if forms else ''}.json"
     if out.exists():
         return json.loads(out.read_text())
     ref = references.get(name)
@@ -64,7 +65,8 @@ def fit_car(name: str, tests: int, work: Path) -> dict:
         path = work / f"{name}_{v:g}kmh.csv"
         opts = ref.write_test(path, v, seed=_seed(name, v))
         files.append(TestFile(str(path), opts))
-    fit = calibrate_on(files, ModelSpec.parse("front-structure"))
+    fit = calibrate_on(files, ModelSpec.parse("front-structure" + (":forms=true" if forms
+                                                                   else "")))
     out.write_text(json.dumps(fit))
     return fit
 
@@ -187,6 +189,9 @@ def parse_args(argv):
     p.add_argument("--pairs", default=None,
                    help="comma list of A+B pairs (default: all of PAIRS)")
     p.add_argument("--work", default=None, help="folder for the tests and fits")
+    p.add_argument("--forms", action="store_true",
+                   help="fit each car's ensemble with the other model forms (rate laws, "
+                   "unloading curves) too")
     p.add_argument("--markdown", default=None, help="write the tables here too")
     p.add_argument("--json", default=None, help="write every row as JSON here")
     return p.parse_args(argv)
@@ -200,7 +205,7 @@ def main(argv=None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     cars = sorted({c for p in pairs for c in p})
     t0 = time.perf_counter()
-    fits = {c: fit_car(c, args.tests, work) for c in cars}
+    fits = {c: fit_car(c, args.tests, work, forms=args.forms) for c in cars}
     t_fit = time.perf_counter() - t0
     rows = []
     for a, b in pairs:
@@ -209,7 +214,7 @@ def main(argv=None) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1, default=float))
     speeds = ", ".join(f"{a:g}/{b:g}" for a, b in SPEEDS)
-    text = (f"One-mass default fits (front-structure) of each car on {args.tests} barrier "
+    text = (f"One-mass default fits (front-structure{', with the other model forms' if args.forms else ''}) of each car on {args.tests} barrier "
             f"test(s) at {', '.join(f'{v:g}' for v in TEST_SPEEDS[args.tests])} km/h; "
             f"head-ons at {speeds} km/h (car a / car b); {len(pairs)} pairs; fits "
             f"{t_fit:.0f} s, collisions {sum(r['elapsed_s'] for r in rows):.1f} s in all.\n\n"
