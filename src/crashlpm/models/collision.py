@@ -7,7 +7,9 @@ force balance, its one root, the contact rule, the integration), each
 crushing at its own rate, so a rate law or damper acts on the front's own
 crush rate and not on the closing speed. A one-mass model's front in a
 barrier test is the same element: a car parked against a rigid, immovable
-partner runs exactly its barrier test.
+partner runs exactly its barrier test. Contact is compression-only
+whatever the model's own rule (a Kelvin model's ``bilateral`` element pulls
+on a wall; two fronts never pull each other).
 
 :func:`run_collision` runs a population of pairs (set ``j`` of front a
 against set ``j`` of front b) in one compiled call and returns a
