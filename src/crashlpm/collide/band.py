@@ -45,6 +45,7 @@ import math
 import numpy as np
 
 from ..predict.allowance import allowance, calibration_points, form_coefficient
+from ..units import kmh_to_mps
 
 __all__ = ["ensemble_band", "car_allowance", "widen_band", "clip_paths", "envelope_of",
            "with_envelope"]
@@ -169,7 +170,7 @@ def envelope_of(fit, vehicle, tested_m: float):
     t = vehicle.t
     rate = np.gradient(vehicle.crush, t)
     body = BodyResponse(name="vehicle", mass_kg=vehicle.mass_kg,
-                        speed_mps=vehicle.speed_kmh / 3.6, x=vehicle.crush, v=rate,
+                        speed_mps=kmh_to_mps(vehicle.speed_kmh), x=vehicle.crush, v=rate,
                         a=vehicle.acceleration, force=vehicle.force)
     res = SimulationResult(model=fit.model, parameters=dict(fit.parameters),
                            options=dict(fit.model_options), t=t, bodies=(body,),

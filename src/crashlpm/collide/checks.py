@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from ..units import kmh_to_mps
+
 __all__ = ["collision_warnings", "falling_damper"]
 
 
@@ -70,8 +72,8 @@ def collision_warnings(fits, vehicles, tested, mutual: dict, *, separated: bool,
         lo_v, hi_v = fit.calibrated_range.get("speed_kmh", (fit.speed_kmh, fit.speed_kmh))
         m_lo = min(test.masses_kg) if test.masses_kg else fit.mass_kg
         m_hi = max(test.masses_kg) if test.masses_kg else fit.mass_kg
-        e_lo = 0.5 * m_lo * (lo_v / 3.6) ** 2
-        e_hi = 0.5 * m_hi * (hi_v / 3.6) ** 2
+        e_lo = 0.5 * m_lo * kmh_to_mps(lo_v) ** 2
+        e_hi = 0.5 * m_hi * kmh_to_mps(hi_v) ** 2
         if math.isfinite(peak) and not (e_lo <= peak <= e_hi):
             ebs = car.metrics.get("equivalent_barrier_speed_kmh", math.nan)
             side = "more" if peak > e_hi else "less"
@@ -87,7 +89,7 @@ def collision_warnings(fits, vehicles, tested, mutual: dict, *, separated: bool,
             out.append(f"{who}: mass {car.mass_kg:g} kg is {car.mass_kg / fit.mass_kg:.2f} "
                        f"times its test mass {fit.mass_kg:g} kg (calibrated {lo_m:g} to "
                        f"{hi_m:g} kg): the front is assumed the same on a car of another mass")
-        falls = falling_damper(fit, mutual["closing_speed_kmh"] / 3.6)
+        falls = falling_damper(fit, kmh_to_mps(mutual["closing_speed_kmh"]))
         if falls is not None:
             out.append(f"{who}: its damper force falls with its crush rate at "
                        f"{falls:.3g} m/s: the force balance between the fronts may then hold "

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from ..calibrate.rules import DEFAULT_EXTRAPOLATION, engine_setup
 from ..errors import InputError
 from ..models.collision import FRONT_MODELS, Front, front_of
+from ..units import kmh_to_mps
 
 __all__ = ["front_of_fit", "TestedFront", "tested_front"]
 
@@ -98,5 +99,5 @@ def tested_front(fit) -> TestedFront:
         crush.append(tested_crush(fit).get(FRONT, math.nan))
         crush = [c for c in crush if math.isfinite(c)]
     return TestedFront(crush_m=max(crush) if crush else math.nan,
-                       energy_j=tuple(0.5 * m * (v / 3.6) ** 2 for v, m in zip(speeds, masses)),
+                       energy_j=tuple(0.5 * m * kmh_to_mps(v) ** 2 for v, m in zip(speeds, masses)),
                        speeds_kmh=speeds, masses_kg=masses)

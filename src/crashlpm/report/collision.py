@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..metricspec import METRICS
-from ..units import G
+from ..units import G, kmh_to_mps
 from .figures import _legend, _plt, close
 from .fit_report import _svg, page
 from .style import FIT_COLOURS, PALETTE
@@ -111,7 +111,7 @@ def _table(col) -> str:
         mutual.append(f"<tr><th>{_label(k)}</th><td>{_num(v)}{band}</td></tr>")
     head = "".join(
         f"<th>{_CARS[i]}: {html.escape(c.model)}, {c.mass_kg:g} kg at "
-        f"{c.speed_kmh / 3.6:.4g} m/s ({c.speed_kmh:g} km/h); envelope "
+        f"{kmh_to_mps(c.speed_kmh):.4g} m/s ({c.speed_kmh:g} km/h); envelope "
         f"{html.escape(str(c.envelope or 'unknown'))}</th>" for i, c in enumerate(col.vehicles))
     return (f"<table><tr><th>metric (SI) [band]</th>{head}</tr>{''.join(rows)}</table>"
             f"<h3>Mutual</h3><table>{''.join(mutual)}</table>")
