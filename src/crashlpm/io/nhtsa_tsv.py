@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FormatError
+from ..errors import FormatError, InputError
 from .csvtest import _unit, vehicle_from_options
 from .test import Channel, ChannelInfo, CrashTest
 from .text import parse_table, read_text, to_si
@@ -82,6 +82,9 @@ def parse_nhtsa_tsv(text: str, *, path: str | os.PathLike[str], unit: str | None
     InputError
         for a missing or unknown unit, a bad mass or speed.
     """
+    if unit is None:
+        raise InputError(f"{path}: an NHTSA channel export has no header to name its unit: "
+                         "give it (unit 'g' or 'm/s2'; --unit g)")
     si, factor, quantity = _unit(unit)
     vehicle = vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
     numbers = tsv_name(path)
