@@ -63,12 +63,16 @@ _UNREAD = ("test_pulse", "history", "stages", "space", "optimizer_settings", "pr
 
 
 def _members(fit: Fit) -> list[Fit]:
-    """The fit and its members (each a Fit of its own, see ``Fit.members``)."""
+    """The fit and the members a prediction's band takes (``Fit.members()`` less those
+    the tests rule out: the rule of :mod:`crashlpm.predict.band`)."""
+    from ..predict.band import BandRule
+    from ..predict.band import _members as band_members
+
     if not fit.ensemble:
         return [fit]
     lean = Fit.from_dict({k: v for k, v in fit.data.items() if k not in _UNREAD},
                          source=fit.source)
-    return [fit, *lean.members()]
+    return [fit, *band_members(lean, BandRule())]
 
 
 def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float | None = None,
