@@ -77,3 +77,29 @@ def test_members_of_another_rate_law_run_in_the_band():
     assert lo == pytest.approx(min(both[0], lo), abs=1e-12) and lo <= both[0] + 1e-12
     assert hi >= both[1] - 1e-12
     assert abs(both[1] - both[0]) > 0.01     # the two forms differ: the band spans them
+
+
+def test_every_band_stays_inside_its_physical_domain():
+    from crashlpm.metricspec import METRICS
+
+    fit = _tested(front_fit(), 0.45)
+    slow = dict(fit, ensemble=[{"parameters": dict(fit["parameters"], f0=5.0e4), "cost": 1.0}])
+    col = crashlpm.collide(slow, fit, speed_kmh=8, speed2_kmh=0, mass2_kg=3000)
+    vc = 8 / 3.6
+    for path, (lo, hi) in col.band.items():
+        if lo is None:
+            continue
+        key = path.rsplit(".", 1)[-1]
+        assert lo <= hi, path
+        if path.startswith("vehicles.") and key == "rebound_velocity_mps":
+            v0 = [8 / 3.6, 0.0][int(path.split(".")[1])]
+            assert -vc - 1e-12 <= lo and hi <= v0 + 1e-12, path
+        elif path.startswith("vehicles.") and key == "delta_v_mps":
+            assert -2 * vc - 1e-12 <= lo and hi <= 0.0, path
+        elif key in METRICS:
+            d_lo, d_hi = METRICS[key].domain
+            assert d_lo <= lo and hi <= d_hi, path
+        elif key != "common_velocity_mps":
+            assert lo >= 0.0, path
+    # at 8 km/h the allowance reaches below zero for some magnitudes: the band says so
+    assert col.band_clipped
