@@ -18,7 +18,7 @@ function                  standard
 :func:`thiv`              THIV and PHD (EN 1317-1:2010)
 :func:`hic`               HIC15 / HIC36 (FMVSS No. 208, SAE J885)
 :func:`barrier_metrics`   permanent crush, peak barrier force (model runs)
-:func:`iso18571`          ISO/TS 18571 rating (objective-rating-metrics)
+:func:`iso18571`          ISO/TS 18571 rating (corridor, phase, magnitude, slope)
 :func:`pulse_metrics`     all vehicle metrics, spec keys
 :func:`head_metrics`      HIC15, HIC36, peak and 3 ms clip of a head
 ========================  ==================================================

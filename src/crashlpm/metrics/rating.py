@@ -1,11 +1,13 @@
 """ISO/TS 18571 objective rating of a model's pulse against a test's.
 
-The rating is that of the ``objective-rating-metrics`` package (its
-:class:`objective_rating_metrics.rating.ISO18571`, the ISO/TS 18571:2014
-metric for non-ambiguous signals): a corridor score (weight 0.4), phase,
-magnitude (EEARTH) and slope scores (0.2 each), each between 0 and 1, and
-their weighted overall rating. ISO/TS 18571 prescribes 10 kHz samples; both
-signals are put on a 10 kHz grid over the rated interval first.
+The ISO/TS 18571:2014 metric for non-ambiguous signals: a corridor score
+(weight 0.4), phase, magnitude (EEARTH) and slope scores (0.2 each), each
+between 0 and 1, and their weighted overall rating, computed by
+:mod:`crashlpm.metrics.iso18571` (numpy; it agrees with the
+``objective-rating-metrics`` package to rounding, which crashlpm's tests
+check, at a small fraction of its time and without its imports). ISO/TS 18571
+prescribes 10 kHz samples; both signals are put on a 10 kHz grid over the
+rated interval first.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .iso18571 import rate
 
 __all__ = ["ISO18571Rating", "iso18571", "ISO18571_DT"]
 
@@ -38,33 +41,6 @@ class ISO18571Rating:
         d = asdict(self)
         d["window_s"] = list(self.window_s)
         return d
-
-
-def _cache_dtw_kernels() -> None:
-    """Compile the DTW kernels of ``dtwalign`` (the magnitude score's alignment) with
-    numba's disk cache.
-
-    ``dtwalign`` jits them without ``cache=True``, so every new process spent about
-    half a minute compiling them before its first rating: every ``crashlpm fit``. The
-    same Python functions are jitted again with the cache on; the numbers do not
-    change (the compiled code is the same).
-    """
-    import dtwalign
-    import dtwalign.backtrack as backtrack
-    import dtwalign.cost as cost
-    from numba import njit
-
-    # the module's globals: ``dtwalign.dtw`` is the package's dtw function, not the module
-    dtw = dtwalign.dtw_low.__globals__
-    if dtw.get("_crashlpm_cached"):
-        return
-    # the backtrack kernel calls _get_local_path through its module's globals
-    backtrack._get_local_path = njit(cache=True)(backtrack._get_local_path.py_func)
-    dtw["_backtrack_jit"] = backtrack._backtrack_jit = njit(cache=True)(
-        backtrack._backtrack_jit.py_func)
-    dtw["_calc_cumsum_matrix_jit"] = cost._calc_cumsum_matrix_jit = njit(cache=True)(
-        cost._calc_cumsum_matrix_jit.py_func)
-    dtw["_crashlpm_cached"] = True
 
 
 def iso18571(t, reference, comparison, *, window_s: tuple[float, float] | None = None
@@ -90,10 +66,6 @@ def iso18571(t, reference, comparison, *, window_s: tuple[float, float] | None =
         for mismatched lengths, non-finite samples or an interval of fewer
         than 10 samples at 10 kHz.
     """
-    from objective_rating_metrics.rating import ISO18571
-
-    _cache_dtw_kernels()
-
     tt = np.asarray(t, dtype=float).ravel()
     ref = np.asarray(reference, dtype=float).ravel()
     cmp_ = np.asarray(comparison, dtype=float).ravel()
@@ -109,13 +81,7 @@ def iso18571(t, reference, comparison, *, window_s: tuple[float, float] | None =
     if grid.size < 10:
         raise InputError(f"ISO 18571: the interval {lo:g}..{hi:g} s holds fewer than 10 "
                          "samples at 10 kHz")
-    r = np.column_stack([grid, np.interp(grid, tt, ref)])
-    c = np.column_stack([grid, np.interp(grid, tt, cmp_)])
-    rating = ISO18571(r, c, dt=ISO18571_DT)
-    return ISO18571Rating(
-        overall=float(rating.overall_rating(ndigits=-1)),
-        corridor=float(rating.corridor_rating(ndigits=-1)),
-        phase=float(rating.phase_rating(ndigits=-1)),
-        magnitude=float(rating.magnitude_rating(ndigits=-1)),
-        slope=float(rating.slope_rating(ndigits=-1)),
-        window_s=(lo, float(grid[-1])))
+    s = rate(np.interp(grid, tt, ref), np.interp(grid, tt, cmp_), dt=ISO18571_DT)
+    return ISO18571Rating(overall=float(s.overall), corridor=float(s.corridor),
+                          phase=float(s.phase), magnitude=float(s.magnitude),
+                          slope=float(s.slope), window_s=(lo, float(grid[-1])))
