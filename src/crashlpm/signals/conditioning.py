@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import InputError
 from ..units import G
@@ -96,6 +95,8 @@ def resample(time, values, *, dt: float, t_start: float | None = None,
     if method == "linear":
         out = np.interp(grid, t, y)
     elif method == "cubic":
+        from scipy.interpolate import CubicSpline
+
         out = CubicSpline(t, y)(grid)
     else:
         raise InputError(f"resample: unknown method {method!r}; expected linear or cubic")

@@ -28,7 +28,6 @@ of its cut-off, at least 10 samples), clipped to the signal length.
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal as _sps
 
 from ..errors import InputError
 from .checks import uniform_step
@@ -143,13 +142,51 @@ def _padded(x: np.ndarray, m: int, pad: str) -> np.ndarray:
     return np.concatenate((head, x, tail))
 
 
+def _sps():
+    """scipy.signal, imported when an FIR filter first runs (it takes most of a second)."""
+    from scipy import signal
+
+    return signal
+
+
+def _steady_state(b, a) -> tuple[float, float]:
+    """Initial state of :func:`_recursion` for a unit input held since ever:
+    ``scipy.signal.lfilter_zi``'s solve of ``(I - A) z = B`` for two poles."""
+    b0, b1, b2 = (float(v) for v in b)
+    a1, a2 = float(a[1]), float(a[2])
+    z = np.linalg.solve(np.array([[1.0 + a1, -1.0], [a2, 1.0]]),
+                        np.array([b1 - a1 * b0, b2 - a2 * b0]))
+    return float(z[0]), float(z[1])
+
+
+def _recursion(b, a, x: np.ndarray, z: tuple[float, float]) -> np.ndarray:
+    """One pass of J211-1's difference equation from state ``z`` (``a[0] = 1``).
+
+    The transposed direct form, with the operations in the order of
+    ``scipy.signal.lfilter``, so that both give the same numbers. A plain loop:
+    a record of crash test length (thousands of samples) takes milliseconds,
+    where importing scipy.signal takes most of a second of every command.
+    """
+    b0, b1, b2 = (float(v) for v in b)
+    a1, a2 = float(a[1]), float(a[2])
+    z0, z1 = z
+    y = []
+    append = y.append
+    for xn in x.tolist():
+        yn = z0 + b0 * xn
+        z0 = z1 + xn * b1 - yn * a1
+        z1 = xn * b2 - yn * a2
+        append(yn)
+    return np.array(y)
+
+
 def _forward_backward(b, a, x, m, pad):
     xp = _padded(x, m, pad)
     # start each pass from the steady state of its first sample, as J211
     # asks for a filter "initialised" on the data (no start-up transient)
-    zi = _sps.lfilter_zi(b, a)
-    y = _sps.lfilter(b, a, xp, zi=zi * xp[0])[0]
-    y = _sps.lfilter(b, a, y[::-1], zi=zi * y[-1])[0][::-1]
+    z0, z1 = _steady_state(b, a)
+    y = _recursion(b, a, xp, (z0 * xp[0], z1 * xp[0]))
+    y = _recursion(b, a, y[::-1], (z0 * y[-1], z1 * y[-1]))[::-1]
     return y[m : m + x.size] if (pad != "none" and m) else y
 
 
@@ -224,7 +261,7 @@ def fir_kaiser_taps(*, order: int = 30, cutoff_hz: float = 500.0, fs_hz: float =
             f"FIR cut-off {cutoff_hz:g} Hz must lie between 0 and half the sample rate "
             f"({fs_hz / 2:g} Hz)"
         )
-    return _sps.firwin(int(order) + 1, cutoff_hz, window=("kaiser", float(beta)),
+    return _sps().firwin(int(order) + 1, cutoff_hz, window=("kaiser", float(beta)),
                        fs=fs_hz, scale=True)
 
 
@@ -263,11 +300,11 @@ def fir_lowpass(
     m = min(int(order), x.size - 1) if pad != "none" else 0
     xp = _padded(x, m, pad)
     if zero_phase:
-        y = _sps.filtfilt(taps, [1.0], xp, padtype=None)
+        y = _sps().filtfilt(taps, [1.0], xp, padtype=None)
     else:
         delay = int(order) // 2
         ext = np.concatenate((xp, np.full(delay, xp[-1])))
-        y = _sps.lfilter(taps, [1.0], ext)[delay:]
+        y = _sps().lfilter(taps, [1.0], ext)[delay:]
     return y[m : m + x.size] if m else y
 
 
