@@ -34,11 +34,12 @@ PREVIOUS = b"previous output, must survive\n"
 
 
 @functools.cache
-def _parser():
-    """crashlpm's parser, built once for the thousands of examples (building it takes
-    longer than most of them); each parse gets its own copy of the mutable defaults,
-    so that no command sees what an earlier one did to them."""
-    parser = build_parser()
+def _parser(command=None):
+    """crashlpm's parser (of one command, as ``main`` builds it), built once for the
+    thousands of examples (building it takes longer than most of them); each parse
+    gets its own copy of the mutable defaults, so that no command sees what an
+    earlier one did to them."""
+    parser = build_parser(command)
     parse = parser.parse_args
 
     def parse_args(args=None, namespace=None):

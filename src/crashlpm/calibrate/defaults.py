@@ -8,3 +8,7 @@ DEFAULT_OPTIMIZER = "de+lsq"
 DEFAULT_MODEL = "front-structure"
 DEFAULT_OBJECTIVE = "nsse"
 DEFAULT_WINDOW = "contact-tm"
+#: named rules beyond the ends of piecewise lines (:mod:`crashlpm.calibrate.rules`)
+EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
+#: the default rule beyond the lines' ends (the rules module says why)
+DEFAULT_EXTRAPOLATION = "linear-floor"

@@ -72,6 +72,10 @@ import numpy as np
 
 from ..errors import InputError
 
+# the named rules beyond the lines' ends and the default (the docstring says why) are
+# declared in .defaults, which the command line reads without numpy
+from .defaults import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
+
 __all__ = [
     "EXTRAPOLATIONS",
     "DEFAULT_EXTRAPOLATION",
@@ -83,11 +87,6 @@ __all__ = [
     "line_values",
     "simulate_with_rule",
 ]
-
-#: named rules beyond the ends of piecewise lines
-EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
-#: the default rule (see the module docstring for why)
-DEFAULT_EXTRAPOLATION = "linear-floor"
 
 _LINES = {"stiffness": ("k", "x", "N/m", "m"), "damping": ("c", "v", "N*s/m", "m/s")}
 

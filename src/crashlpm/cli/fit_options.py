@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..calibrate.rules import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
+from ..calibrate.defaults import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
 from ..predict.table import parse_list
 
 __all__ = ["add_fit_argument", "fit_path", "add_speeds_option", "add_extrapolation_option",

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from .. import __version__
 from ..errors import CrashLPMError
 
-__all__ = ["main", "entry", "build_parser", "COMMANDS"]
+__all__ = ["main", "entry", "build_parser", "command_of", "refuse_missing_inputs", "COMMANDS"]
 
 #: subcommand name -> module under crashlpm.cli
 COMMANDS: dict[str, str] = {
@@ -42,7 +42,27 @@ class _Parser(argparse.ArgumentParser):
                   if " " in self.prog else f"crashlpm: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_of(argv: Sequence[str]) -> str | None:
+    """The subcommand that ``argv`` names, or None (no command, or an unknown one).
+
+    The top-level options (``--help``, ``--version``) take no value, so the
+    command is the first argument that is not an option.
+    """
+    for arg in argv:
+        if arg == "--":
+            return None
+        if not arg.startswith("-"):
+            return arg if arg in COMMANDS else None
+    return None
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``crashlpm`` parser; with ``command``, that subcommand's options only.
+
+    Each subcommand's module is imported to build its options, so a command
+    line that names one imports only that one (the others are known by name,
+    for argparse's usage and its "invalid choice" message).
+    """
     parser = _Parser(
         prog="crashlpm",
         description="Lumped-parameter crash models: read a crash test, condition "
@@ -50,7 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"crashlpm {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for _name, module in COMMANDS.items():
+    for name, module in COMMANDS.items():
+        if command is not None and name != command:
+            sub.add_parser(name)
+            continue
         mod = importlib.import_module(f"{__package__}.{module}")
         p = mod.add_parser(sub)
         p.set_defaults(_run=mod.run)
@@ -59,9 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        parser = build_parser()
-        args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+        parser = build_parser(command_of(argv))
+        args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or usage error (2)
         return int(exc.code or 0)
     except KeyboardInterrupt:  # before any command ran
@@ -74,6 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     journal = OutputJournal()
     try:
+        refuse_missing_inputs(args)
         with sigterm_as_interrupt(), output_journal(
                 _planned_outputs(args), defer=args.command in ALL_OR_NOTHING) as journal:
             return int(args._run(args))
@@ -97,6 +122,32 @@ OUTPUT_OPTIONS = ("out", "csv", "figures")
 
 def _planned_outputs(args) -> list[str]:
     return [v for k in OUTPUT_OPTIONS if isinstance(v := getattr(args, k, None), str) and v]
+
+
+def refuse_missing_inputs(args: argparse.Namespace) -> None:
+    """Report an input file or folder that does not exist before the command
+    imports its libraries (scipy, numba and the models take seconds to load),
+    with the message of the reader that would have found it missing.
+
+    Raises
+    ------
+    CrashLPMError
+        (an input error, exit code 2) naming the path.
+    """
+    tests = getattr(args, "path", None)
+    for path in [tests] if isinstance(tests, str) else tests or []:
+        if isinstance(path, str) and not os.path.lexists(path):
+            from ..io import is_embedded
+            from ..io.reader import detect_format
+
+            if not is_embedded(path):
+                detect_format(path)
+    fits = [getattr(args, "params_option", None), getattr(args, "fit", None)]
+    for path in [p for f in fits for p in ([f] if isinstance(f, str) else f or [])]:
+        if isinstance(path, str) and not os.path.lexists(path):
+            from ..calibrate.fitfile import load_parameters
+
+            load_parameters(path)
 
 
 def entry() -> None:

@@ -11,8 +11,10 @@ from __future__ import annotations
 import csv
 import io as _io
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:  # numpy is imported by the writers, not while the parser is built
+    import numpy as np
 
 __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_options",
            "check_series_options", "simulation_columns", "simulation_channels",
@@ -21,6 +23,8 @@ __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_
 
 def columns_csv_text(columns: dict[str, Sequence[float]]) -> str:
     """CSV text of named columns of equal length (full precision; NaN empty)."""
+    import numpy as np
+
     names = list(columns)
     arrays = [np.asarray(columns[n], dtype=float) for n in names]
     n = arrays[0].size if arrays else 0
@@ -36,6 +40,7 @@ def columns_csv_text(columns: dict[str, Sequence[float]]) -> str:
 
 def pulse_csv_text(pulse) -> str:
     """CSV of a conditioned pulse: ``t_s`` from contact, ``a_mps2``, ``v_mps``, ``x_m``."""
+
     k = pulse.kinematics
     return columns_csv_text({"t_s": k.t, "a_mps2": k.a, "v_mps": k.v, "x_m": k.x})
 
@@ -65,6 +70,7 @@ _QUANTITIES = (("x_m", "DS", "displacement"), ("v_mps", "VE", "velocity"),
 
 def add_series_options(p, *, predict: bool = False) -> None:
     """``--csv``/``--isomme`` (simulate) or ``--pulses``/``--format`` (predict)."""
+
     if predict:
         p.add_argument("--pulses", metavar="DIR",
                        help="write each row's time histories into DIR, one file (CSV) or "
@@ -81,6 +87,7 @@ def add_series_options(p, *, predict: bool = False) -> None:
 
 def check_series_options(args) -> None:
     """Refuse unwritable output paths before any work is done."""
+
     from .common import check_output
 
     if getattr(args, "csv", None) and getattr(args, "pulses", "absent") == "absent":
@@ -93,6 +100,8 @@ def check_series_options(args) -> None:
 
 def _barrier(res):
     """``(t, force)`` of the barrier where the result has one, else None."""
+    import numpy as np
+
     bar = getattr(res, "barrier", None)
     if callable(bar):
         bar = bar()
@@ -107,6 +116,8 @@ def _barrier(res):
 
 def simulation_columns(res) -> dict[str, np.ndarray]:
     """Named columns of a simulation: ``t_s``, ``<body>_x_m``, ... ``barrier_force_n``."""
+    import numpy as np
+
     cols: dict[str, np.ndarray] = {"t_s": np.asarray(res.t, dtype=float)}
     single = len(res.bodies) == 1
     for b in res.bodies:
@@ -122,6 +133,8 @@ def simulation_columns(res) -> dict[str, np.ndarray]:
 def simulation_channels(res):
     """ISO-MME channels of a simulation: displacement, velocity, acceleration
     and force of each body, the barrier force where there is one."""
+    import numpy as np
+
     from ..io.isomme_write import IsoChannel, channel_code
 
     t = np.asarray(res.t, dtype=float)
