@@ -65,3 +65,16 @@ def test_a_parser_of_one_command_knows_every_command_by_name():
         build_parser().parse_args(["nonsense"])
     # the others are there for argparse's usage, with no options of their own
     assert parser.parse_args(["predict"]).command == "predict"
+
+
+@pytest.mark.slow
+def test_a_fit_imports_neither_plotting_nor_scipy_stats_nor_scipy_signal(tmp_path):
+    body = ("with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    out['code'] = main(['fit', 'embedded:demo', '--channel', '1', '--out', {!r}])\n"
+            "out['more'] = sorted(m for m in ('scipy.stats', 'scipy.signal', 'scipy.interpolate', "
+            "'dtwalign', 'seaborn', 'pandas') if m in sys.modules)\n"
+            ).format(str(tmp_path / "fit.json"))
+    out = _probe(body)
+    assert out["code"] == 0 and (tmp_path / "fit.json").is_file()
+    assert out["more"] == [] and not {"matplotlib", "pymoo", "cma"} & set(out["heavy"])
+    assert {"numpy", "scipy", "numba"} <= set(out["heavy"])

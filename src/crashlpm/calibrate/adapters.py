@@ -189,10 +189,10 @@ def run_de(problem, seed, pop_size, max_generations, tol, mutation, recombinatio
     elif max(5, popsize * dim) == n:  # scipy's own count and Latin hypercube
         init = "latinhypercube"
     else:
-        from scipy.stats import qmc
+        from .sampling import latin_hypercube
 
         popsize = 1
-        init = qmc.LatinHypercube(d=dim, seed=np.random.default_rng(seed)).random(n)
+        init = latin_hypercube(dim, n, np.random.default_rng(seed))
     res = differential_evolution(
         f, [(0.0, 1.0)] * dim, popsize=popsize, maxiter=int(max_generations),
         tol=float(tol), mutation=tuple(mutation) if isinstance(mutation, (list, tuple))

@@ -107,11 +107,13 @@ def effective_samples(window_s: Sequence[float], dt_s: float, filt: Any) -> floa
 
 def threshold(best_cost: float, n_eff: float, *, confidence: float = CONFIDENCE) -> float:
     """Largest cost of an ensemble member: ``best exp(chi2_{1,conf} / n_eff)``."""
-    from scipy.stats import chi2
+    # scipy.stats.chi2.ppf(confidence, 1) is 2 gammaincinv(1/2, confidence), from
+    # scipy.special (loaded with scipy.optimize) instead of scipy.stats (0.35 s)
+    from scipy.special import gammaincinv
 
     if not (math.isfinite(best_cost) and n_eff > 0):
         return best_cost
-    return float(best_cost * math.exp(chi2.ppf(confidence, 1) / n_eff))
+    return float(best_cost * math.exp(2.0 * gammaincinv(0.5, confidence) / n_eff))
 
 
 def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 40,

@@ -75,9 +75,9 @@ def compress(r: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _starts(problem, seed: int, starts: int, screen: int, x0: np.ndarray | None):
     if x0 is not None:
         return [np.clip(np.asarray(x0, float), 0.0, 1.0)]
-    from scipy.stats import qmc
+    from .sampling import latin_hypercube
 
-    Z = qmc.LatinHypercube(d=problem.dim, seed=np.random.default_rng(seed)).random(int(screen))
+    Z = latin_hypercube(problem.dim, int(screen), np.random.default_rng(seed))
     c = problem.cost(Z)
     order = np.argsort(c)
     return [Z[j] for j in order[: int(starts)]]

@@ -102,7 +102,7 @@ def pulse_population(problem, size: int, seed: int) -> np.ndarray | None:
     seed : int
         Of the draws.
     """
-    from scipy.stats import qmc
+    from .sampling import latin_hypercube
 
     space = getattr(problem, "space", None)
     tests = list(getattr(problem, "problems", [problem]))
@@ -120,7 +120,7 @@ def pulse_population(problem, size: int, seed: int) -> np.ndarray | None:
     rng = np.random.default_rng(seed)
     n_pulse = max(1, round(PULSE_SHARE * size))
     dim = space.dim
-    Z = qmc.LatinHypercube(d=dim, seed=rng).random(size)
+    Z = latin_hypercube(dim, size, rng)
     # the parameters the pulse leaves open: from the hypercube (first member: mid-box)
     Z[0] = 0.5
     P = space.decode(Z[:n_pulse])
