@@ -26,11 +26,16 @@ from typing import Any
 
 import numpy as np
 
+from .._compile_notice import install as _install_compile_notice
 from ..errors import InputError, ParameterError
 from .checks import DEFAULT_DT, _check_limit, _check_step_mode, _per_set, scheme_code, time_grid
 from .results import BatchResult, ObjectiveTerms
 from .runspec import RunSpec
 from .stability import StepLimit, stable_step
+
+# the stability kernels have loaded numba: a kernel compiled on this machine for the first
+# time says so on a terminal (crashlpm._compile_notice)
+_install_compile_notice()
 
 __all__ = ["Prepared", "prepare", "run_flags", "limit_of", "run_batch", "step_limit",
            "objective_terms"]

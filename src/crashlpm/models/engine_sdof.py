@@ -9,10 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._compile_notice import install as _install_compile_notice
 from ..errors import InputError
 from .elements import ElementCoefficients
 from .kernel_sdof import pack_sdof, sdof_kernel
 from .params import ParameterSpec
+
+# the first compilation of the one-mass kernel says so on a terminal (crashlpm._compile_notice)
+_install_compile_notice()
 
 __all__ = ["CONTACTS", "KU_RATIO", "contact_limits", "run_sdof"]
 
