@@ -109,6 +109,7 @@ def test_unreachable_scheduler_is_bad_input(tmp_path):
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in lines[0]
+    assert not (tmp_path / "crashlpm.sqlite").exists()   # nothing began: no catalog
 
 
 def test_a_taken_dashboard_port_adds_nothing_to_stderr(tmp_path):
@@ -143,14 +144,34 @@ def _progress_lines(stream, lines: list[str]) -> threading.Thread:
 KEPT = 3
 
 
-@pytest.mark.parametrize("how, workers", [(signal.SIGINT, "2"), (signal.SIGTERM, "0"),
-                                          (signal.SIGKILL, "0")],
-                         ids=["sigint-2-workers", "sigterm-in-process", "sigkill-in-process"])
+def _live_in_group(pgid: int) -> list[int]:
+    """Processes of the process group ``pgid`` that are still running (not zombies)."""
+    live = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            stat = open(f"/proc/{entry}/stat").read()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            live.append(int(entry))
+    return live
+
+
+@pytest.mark.parametrize("how, workers, to_group",
+                         [(signal.SIGINT, "2", False), (signal.SIGINT, "2", True),
+                          (signal.SIGTERM, "0", False), (signal.SIGKILL, "0", False)],
+                         ids=["sigint-2-workers", "ctrl-c-2-workers", "sigterm-in-process",
+                              "sigkill-in-process"])
 def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, capsys, how,
-                                                              workers):
+                                                              workers, to_group):
     """The batch runs through ``tests/hold.py``: the calibrations of fits KEPT.. wait on
     a gate that never opens, so when the signal lands exactly KEPT fits are done and
-    the batch is still working, however fast or loaded the machine."""
+    the batch is still working, however fast or loaded the machine. ``to_group``: the
+    signal goes to the whole process group, as a terminal's Ctrl-C does; the workers
+    do not take it, the coordinator says one line and leaves no worker running."""
     n = 10
     path = write_manifest(tmp_path, fits(n))
     cat = tmp_path / "crashlpm.sqlite"
@@ -172,9 +193,14 @@ def test_killed_batch_resumes_without_losing_or_doubling_a_row(tmp_path, capsys,
               "a held calibration")
         assert proc.poll() is None, "the batch finished before it could be stopped:\n" + \
             "\n".join(err)
-        proc.send_signal(how)
+        if to_group:
+            os.killpg(proc.pid, how)
+        else:
+            proc.send_signal(how)
         proc.wait(timeout=120)
         reader.join(timeout=30)
+        if to_group:
+            _wait(lambda: not _live_in_group(proc.pid), 30, "the workers to be gone")
     finally:
         try:
             os.killpg(proc.pid, signal.SIGKILL)  # the batch if it still runs, and its workers

@@ -5,7 +5,9 @@ writer of the catalog. Workers are ``dask.distributed`` processes: a
 :class:`~distributed.LocalCluster` on this machine by default, or the
 workers of an existing cluster given its scheduler's address. With
 ``workers=0`` the tasks run one after the other in this process, without
-Dask (for debugging, and where Dask is not installed).
+Dask (for debugging, and where Dask is not installed); by default too, when
+the manifest has too few fits to repay starting workers
+(:func:`~crashlpm.batch.executors.choose` says which, and why).
 
 Resume: a task whose catalog row is ``done`` with the same configuration
 hash is skipped; everything else (failed, interrupted, still ``running``
@@ -16,11 +18,9 @@ predictions and study chunks with it.
 from __future__ import annotations
 
 import json
-import logging
-import os
 import time
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,12 +28,13 @@ from typing import Any
 from ..errors import CrashLPMError, InputError
 from ..io.atomic import sigterm_as_interrupt
 from .catalog import Catalog
+from .executors import LOOPBACK, Choice, _Dask, _Serial, choose, security_of, warm_models
 from .manifest import Manifest, Task, read_manifest
 from .progress import Progress
 from .tasks import DEPENDENT, prepare_test, run_fit
 
 __all__ = ["run_batch", "plan", "BatchSummary", "BatchInterrupted", "Progress",
-           "DEFAULT_CATALOG", "write_surface"]
+           "DEFAULT_CATALOG", "write_surface", "security_of", "LOOPBACK"]
 
 #: catalog file name beside the manifest
 DEFAULT_CATALOG = "crashlpm.sqlite"
@@ -55,6 +56,8 @@ class BatchSummary:
     interrupted: bool = False
     surfaces: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    #: where the tasks ran and why (:class:`~crashlpm.batch.executors.Choice`), or None
+    choice: Choice | None = None
 
     @property
     def n_failed(self) -> int:
@@ -68,7 +71,8 @@ class BatchSummary:
         return {"manifest": self.manifest, "catalog": self.catalog, "run_id": self.run_id,
                 "workers": self.workers, "counts": self.counts, "failures": self.failures,
                 "elapsed_s": self.elapsed_s, "ran": self.ran, "tasks_per_s": self.tasks_per_s,
-                "interrupted": self.interrupted, "surfaces": self.surfaces, "notes": self.notes}
+                "interrupted": self.interrupted, "surfaces": self.surfaces, "notes": self.notes,
+                "executor": None if self.choice is None else self.choice.to_dict()}
 
 
 class BatchInterrupted(CrashLPMError):
@@ -104,134 +108,6 @@ def plan(manifest: Manifest, catalog: Catalog, *, force: bool = False
     return todo, skipped
 
 
-# ---------------------------------------------------------------- executors
-class _Call:
-    """A task of :class:`_Serial`: run when its turn comes."""
-
-    def __init__(self, fn, args) -> None:
-        self.fn, self.args, self.out = fn, args, None
-
-
-class _Serial:
-    """Tasks run in this process, in order (``workers=0``)."""
-
-    label = "in-process"
-
-    def submit(self, fn, *args, key: str):
-        return _Call(fn, args)
-
-    def as_completed(self, handles) -> Iterator[tuple[Any, Any]]:
-        for h in list(handles):
-            h.out = h.fn(*(a.out if isinstance(a, _Call) else a for a in h.args))
-            yield h, h.out
-
-    def cancel(self, handles) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-#: the local cluster's scheduler, nannies and workers listen here only
-LOOPBACK = "127.0.0.1"
-
-
-def security_of(scheduler: str | None, tls: dict[str, str] | None):
-    """The :class:`distributed.security.Security` of a scheduler address, or None.
-
-    ``tls`` holds ``ca``, ``cert`` and ``key`` file paths (all three, or
-    none: then Dask's own configuration, ``distributed.comm.tls.*``, is used
-    for a ``tls://`` address).
-    """
-    tls = {k: v for k, v in (tls or {}).items() if v}
-    if not tls:
-        if scheduler and scheduler.startswith("tls://"):
-            from distributed.security import Security
-
-            if Security().get_connection_args("client").get("ssl_context") is None:
-                raise InputError(
-                    f"the scheduler {scheduler} speaks TLS: give --tls-ca, --tls-cert and "
-                    "--tls-key, or set distributed.comm.tls.ca-file, .client.cert and "
-                    ".client.key in Dask's configuration")
-        return None
-    if not scheduler or not scheduler.startswith("tls://"):
-        raise InputError("--tls-ca, --tls-cert and --tls-key are for a tls:// scheduler "
-                         f"address (--scheduler tls://HOST:PORT), got {scheduler or 'none'}")
-    missing = [f"--tls-{k}" for k in ("ca", "cert", "key") if k not in tls]
-    if missing:
-        raise InputError(f"TLS needs --tls-ca, --tls-cert and --tls-key together; missing "
-                         f"{', '.join(missing)}")
-    for k, v in tls.items():
-        if not Path(v).is_file():
-            raise InputError(f"--tls-{k}: no such file {v}")
-    from distributed.security import Security
-
-    return Security(tls_ca_file=str(tls["ca"]), tls_client_cert=str(tls["cert"]),
-                    tls_client_key=str(tls["key"]), require_encryption=True)
-
-
-class _Dask:
-    """Tasks on a Dask cluster: local worker processes, or a scheduler's."""
-
-    def __init__(self, workers: int | None, scheduler: str | None,
-                 timeout_s: float = 10.0, tls: dict[str, str] | None = None) -> None:
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise InputError("crashlpm batch needs dask.distributed: pip install "
-                             "'crashlpm[batch]' (or run in this process with --workers 0)"
-                             ) from None
-        self.cluster = None
-        if scheduler:
-            security = security_of(scheduler, tls)
-            kw = {} if security is None else {"security": security}
-            try:
-                self.client = Client(scheduler, timeout=f"{timeout_s}s", **kw)
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}"
-                                 ) from None
-            n = len(self.client.scheduler_info().get("workers", {}))
-            self.label = f"scheduler {scheduler} ({n} workers)"
-        else:
-            security_of(None, tls)  # TLS options without a scheduler are an error
-            n = workers or 1
-            # the scheduler's HTTP server on a free port: 8787 may be taken by another
-            # cluster, which would print a warning on every batch
-            self.cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, host=LOOPBACK,
-                dashboard_address=None,
-                scheduler_kwargs={"dashboard": False, "dashboard_address": f"{LOOPBACK}:0"},
-                worker_dashboard_address=f"{LOOPBACK}:0", silence_logs=logging.ERROR)
-            self.client = Client(self.cluster)
-            self.label = f"{n} local worker process{'es' if n > 1 else ''}"
-
-    def submit(self, fn, *args, key: str):
-        return self.client.submit(fn, *args, key=key, pure=False)
-
-    def as_completed(self, handles) -> Iterator[tuple[Any, Any]]:
-        from distributed import as_completed
-
-        for f in as_completed(list(handles)):
-            try:
-                out = f.result()
-            except Exception as exc:  # a worker died, or the task could not run
-                out = {"ok": False, "result": None, "error": f"{type(exc).__name__}: {exc}"}
-            yield f, out
-
-    def cancel(self, handles) -> None:
-        try:
-            self.client.cancel(list(handles))
-        except Exception:  # shutting down: nothing more to save
-            pass
-
-    def close(self) -> None:
-        try:
-            self.client.close()
-        finally:
-            if self.cluster is not None:
-                self.cluster.close()
-
-
 # ---------------------------------------------------------------- the run
 def run_batch(manifest, *, catalog=None, workers: int | None = None,
               scheduler: str | None = None, force: bool = False,
@@ -246,8 +122,10 @@ def run_batch(manifest, *, catalog=None, workers: int | None = None,
     catalog : str or PathLike, optional
         Default ``crashlpm.sqlite`` beside the manifest.
     workers : int, optional
-        Local worker processes (default: the number of CPUs, at most the
-        number of tasks); 0 runs the tasks in this process without Dask.
+        Local worker processes; 0 runs the tasks in this process without Dask.
+        Default: this process when the fits and study chunks to run are fewer
+        than :func:`~crashlpm.batch.executors.min_tasks_for_cluster` (or Dask
+        is not installed), else one worker per CPU, at most one per task.
     scheduler : str, optional
         Address of an existing Dask scheduler (``tcp://host:8786``, or
         ``tls://host:8786``); its workers need crashlpm installed, not the
@@ -269,7 +147,9 @@ def run_batch(manifest, *, catalog=None, workers: int | None = None,
     Raises
     ------
     FormatError, InputError
-        A bad manifest or catalog, an unreachable scheduler (before any work).
+        A bad manifest or catalog, an unreachable scheduler, workers asked for
+        without dask.distributed (before any work; a catalog this call would
+        have made is not left behind).
     BatchInterrupted
         On Ctrl-C or SIGTERM, after the catalog has been brought up to date.
     """
@@ -278,55 +158,91 @@ def run_batch(manifest, *, catalog=None, workers: int | None = None,
         raise InputError(f"--workers must be 0 or more, got {workers}")
     if tls:
         security_of(scheduler, tls)  # bad TLS options stop the batch before anything runs
+    # workers or a scheduler asked for without dask.distributed: bad input, nothing written
+    choose((), workers=workers, scheduler=scheduler)
     cat_path = Path(catalog) if catalog is not None else m.path.parent / DEFAULT_CATALOG
-    with Catalog(cat_path) as cat:
-        todo, skipped = plan(m, cat, force=force)
-        for s in m.studies:
-            cat.prune_study(s.name, [t.name for t in m.tasks if t.study == s.name])
-        counts = {k: {"total": 0, "skipped": 0, "done": 0, "failed": 0} for k in KINDS}
-        for t in m.tasks:
-            counts[t.kind]["total"] += 1
-        for t in skipped:
-            counts[t.kind]["skipped"] += 1
-        state = Progress(total=len(todo), skipped=len(skipped))
-        executor = None
-        if todo:
-            if scheduler is None and workers == 0:
-                executor = _Serial()
-            else:
-                n = workers if workers else min(os.cpu_count() or 1, len(todo))
-                executor = _Dask(n, scheduler, connect_timeout_s, tls)
-        label = executor.label if executor else "none (nothing to do)"
+    fresh = not cat_path.exists()
+    began: list[bool] = []
+    try:
+        with Catalog(cat_path) as cat:
+            return _run(m, cat, cat_path, workers=workers, scheduler=scheduler, force=force,
+                        progress=progress, connect_timeout_s=connect_timeout_s, tls=tls,
+                        began=began)
+    except BaseException:
+        # a catalog made by this call for a batch that never began (no dask, an
+        # unreachable scheduler, Ctrl-C while the workers started) is not left behind
+        if fresh and not began:
+            _remove_catalog(cat_path)
+        raise
+
+
+def _remove_catalog(path: Path) -> None:
+    for p in (path, *(path.with_name(path.name + s) for s in ("-journal", "-wal", "-shm"))):
+        try:
+            p.unlink()
+        except OSError:
+            pass
+
+
+def _run(m: Manifest, cat: Catalog, cat_path: Path, *, workers, scheduler, force, progress,
+         connect_timeout_s, tls, began: list[bool]) -> BatchSummary:
+    """:func:`run_batch` on an open catalog; ``began`` gets an entry once the run is
+    recorded in the catalog (from then on the catalog is kept, whatever happens)."""
+    todo, skipped = plan(m, cat, force=force)
+    for s in m.studies:
+        cat.prune_study(s.name, [t.name for t in m.tasks if t.study == s.name])
+    counts = {k: {"total": 0, "skipped": 0, "done": 0, "failed": 0} for k in KINDS}
+    for t in m.tasks:
+        counts[t.kind]["total"] += 1
+    for t in skipped:
+        counts[t.kind]["skipped"] += 1
+    state = Progress(total=len(todo), skipped=len(skipped))
+    executor = choice = None
+    if todo:
+        choice = choose(todo, workers=workers, scheduler=scheduler)
+        if choice.mode == "in-process":
+            executor = _Serial()
+        else:
+            executor = _Dask(choice.workers or None, scheduler, connect_timeout_s, tls,
+                             warm=warm_models(todo))
+    label = executor.label if executor else "none (nothing to do)"
+    try:
         run_id = cat.begin_run(str(m.path.resolve()), label, len(m.tasks), len(skipped))
-        summary = BatchSummary(manifest=str(m.path), catalog=str(cat_path), run_id=run_id,
-                               workers=label, counts=counts, failures=[], elapsed_s=0.0, ran=0)
-        t0 = state.started = time.perf_counter()
+    except BaseException:
         if executor is not None:
-            with sigterm_as_interrupt():
+            executor.close(fast=True)
+        raise
+    began.append(True)
+    summary = BatchSummary(manifest=str(m.path), catalog=str(cat_path), run_id=run_id,
+                           workers=label, counts=counts, failures=[], elapsed_s=0.0, ran=0,
+                           choice=choice)
+    t0 = state.started = time.perf_counter()
+    if executor is not None:
+        with sigterm_as_interrupt():
+            try:
+                _execute(executor, todo, cat, run_id, summary, state, progress)
+            except KeyboardInterrupt:
+                summary.interrupted = True
+            finally:
+                summary.elapsed_s = time.perf_counter() - t0
                 try:
-                    _execute(executor, todo, cat, run_id, summary, state, progress)
-                except KeyboardInterrupt:
-                    summary.interrupted = True
-                finally:
-                    summary.elapsed_s = time.perf_counter() - t0
-                    try:
-                        executor.close()
-                    except Exception:
-                        pass
-        status = "interrupted" if summary.interrupted else (
-            "failed" if summary.failures else "done")
-        cat.finish_run(run_id, status, state.done, state.failed)
-        if summary.interrupted:
-            raise BatchInterrupted(summary)
-        ran_studies = {t.study for t in todo if t.kind == "study"}
-        for s in m.studies:
-            if s.name not in ran_studies and s.plot.exists():
-                continue
-            path, note = write_surface(cat, s.name, path=s.plot, metric=s.metric)
-            if path:
-                summary.surfaces.append(str(path))
-            if note:
-                summary.notes.append(note)
+                    executor.close(fast=summary.interrupted)
+                except Exception:
+                    pass
+    status = "interrupted" if summary.interrupted else (
+        "failed" if summary.failures else "done")
+    cat.finish_run(run_id, status, state.done, state.failed)
+    if summary.interrupted:
+        raise BatchInterrupted(summary)
+    ran_studies = {t.study for t in todo if t.kind == "study"}
+    for s in m.studies:
+        if s.name not in ran_studies and s.plot.exists():
+            continue
+        path, note = write_surface(cat, s.name, path=s.plot, metric=s.metric)
+        if path:
+            summary.surfaces.append(str(path))
+        if note:
+            summary.notes.append(note)
     return summary
 
 

@@ -32,8 +32,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "tls://host:8786 (default: worker processes on this machine, listening "
                    "on 127.0.0.1 only)")
     p.add_argument("--workers", type=whole_number(0), metavar="N",
-                   help="local worker processes (default: the CPUs, at most one per task); "
-                   "0 runs the tasks in this process, without Dask")
+                   help="local worker processes; 0 runs the tasks in this process, without "
+                   "Dask (default: this process for fewer than 8 fits and study chunks, "
+                   "else one worker per CPU; the output says which)")
     p.add_argument("--tls-ca", metavar="FILE",
                    help="CA certificate for a tls:// scheduler (with --tls-cert, --tls-key; "
                    "default: Dask's distributed.comm.tls configuration)")
@@ -122,8 +123,13 @@ def run(args: argparse.Namespace) -> int:
                 for kind, c in summary.counts.items() if c["total"]]
         print(format_table(["task", "total", "skipped (done before)", "done", "failed"], rows))
         rate = summary.tasks_per_s
-        print(f"{summary.ran} tasks ran in {summary.elapsed_s:.1f} s on {summary.workers}"
+        choice = summary.choice
+        where = ("in this process" if choice is not None and choice.mode == "in-process"
+                 else f"on {summary.workers}")
+        print(f"{summary.ran} tasks ran in {summary.elapsed_s:.1f} s {where}"
               + (f" ({rate:.2f} tasks/s)" if rate else "") + f"; catalog {summary.catalog}")
+        if choice is not None:
+            print(f"where: {choice.reason}")
         for path in summary.surfaces:
             print(f"response surface written to {path}")
         for note in summary.notes:
