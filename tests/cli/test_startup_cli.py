@@ -78,3 +78,29 @@ def test_a_fit_imports_neither_plotting_nor_scipy_stats_nor_scipy_signal(tmp_pat
     assert out["code"] == 0 and (tmp_path / "fit.json").is_file()
     assert out["more"] == [] and not {"matplotlib", "pymoo", "cma"} & set(out["heavy"])
     assert {"numpy", "scipy", "numba"} <= set(out["heavy"])
+
+
+def _entry(args: list[str], *, prelude: str = "", **kw) -> subprocess.CompletedProcess:
+    code = prelude + "from crashlpm.cli.main import entry; entry()"
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                          timeout=120, **kw)
+
+
+def test_the_console_entry_runs_the_exit_handlers_flushes_and_keeps_the_exit_code():
+    bye = "import atexit; atexit.register(lambda: print('exit handler ran', flush=True)); "
+    ok = _entry(["--version"], prelude=bye)
+    assert ok.returncode == 0 and ok.stdout.splitlines() == [
+        ok.stdout.splitlines()[0], "exit handler ran"]
+    assert ok.stdout.startswith("crashlpm ")
+    bad = _entry(["fit", "--no-such-option"], prelude=bye)
+    assert bad.returncode == 2 and bad.stdout == "exit handler ran\n"
+    assert bad.stderr.count("\n") == 1
+
+
+def test_the_console_entry_into_a_closed_pipe_says_nothing():
+    proc = subprocess.Popen([sys.executable, "-c",
+                             "from crashlpm.cli.main import entry; entry()", "--help"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()           # the reader went away (``crashlpm --help | head -0``)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and "Traceback" not in err and "Exception" not in err

@@ -8,9 +8,11 @@ one line on stderr naming the file and what is wrong; no traceback unless
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import os
 import sys
+import threading
 from collections.abc import Sequence
 
 from .. import __version__
@@ -151,8 +153,27 @@ def refuse_missing_inputs(args: argparse.Namespace) -> None:
 
 
 def entry() -> None:
-    """Console-script entry point."""
-    sys.exit(main())
+    """Console-script entry point.
+
+    When the command is done, every output is written and closed: the exit
+    handlers run (temporary files, logging, Dask's clean-up), stdout and stderr
+    are flushed, and the process ends without the interpreter's module-by-module
+    teardown of numba, scipy and dask, which took 0.4-0.8 s after every command
+    (longer than the rest of a batch's exit after Ctrl-C).
+    """
+    code = main()
+    threading_shutdown = getattr(threading, "_shutdown", None)
+    try:
+        if threading_shutdown is not None:
+            threading_shutdown()     # what the interpreter does first: join running threads
+        atexit._run_exitfuncs()
+        for stream in (sys.stdout, sys.stderr):
+            stream.flush()
+    except BrokenPipeError:           # a reader that went away: nothing more to say
+        pass
+    except Exception:                 # anything odd: the interpreter's own exit
+        sys.exit(code)
+    os._exit(code)
 
 
 if __name__ == "__main__":
