@@ -6,7 +6,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from .checks import as_series
 
@@ -18,6 +17,10 @@ def cumulative(time, values, initial: float = 0.0) -> np.ndarray:
 
     The result has the length of the input; its first sample is ``initial``.
     """
+    # imported here: scipy.integrate (with scipy.special) takes 0.3-1 s to load, and
+    # reading a test's files, which imports this module, integrates nothing
+    from scipy.integrate import cumulative_trapezoid
+
     return cumulative_trapezoid(values, time, initial=0.0) + initial
 
 
