@@ -12,7 +12,9 @@ from numba import njit
 R_KT, R_XK, R_KMAX, R_CT, R_VC, R_CMAX = 0, 1, 2, 3, 4, 5
 
 
-@njit(cache=True, error_model="numpy")
+# inlined into its caller: called with the constants 0 and 3, it was compiled (and cached)
+# twice, once for each literal
+@njit(cache=True, error_model="numpy", inline="always")
 def _line(row, hd, hb, lo, hi, out, r0):
     """Largest tangent of ``F(u) = max(K(u), 0) u`` over ``[lo, hi]`` per set.
 
