@@ -159,9 +159,12 @@ def entry() -> None:
     handlers run (temporary files, logging, Dask's clean-up), stdout and stderr
     are flushed, and the process ends without the interpreter's module-by-module
     teardown of numba, scipy and dask, which took 0.4-0.8 s after every command
-    (longer than the rest of a batch's exit after Ctrl-C).
+    (longer than the rest of a batch's exit after Ctrl-C). Under a profiler,
+    coverage or a debugger, the interpreter exits as usual.
     """
     code = main()
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        sys.exit(code)   # a profiler, coverage or a debugger writes its results at exit
     threading_shutdown = getattr(threading, "_shutdown", None)
     try:
         if threading_shutdown is not None:
