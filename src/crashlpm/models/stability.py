@@ -83,10 +83,15 @@ def stable_step(omega, rate, scheme: str = "verlet"):
 
 
 def _vec(v, ns: int) -> np.ndarray:
+    # always a writable, C-contiguous float64 vector: numba types a read-only array (a
+    # broadcast scalar) apart from a writable one, and compiled element_tangents once
+    # for each mix of them (four signatures seen) instead of once
     if isinstance(v, np.ndarray) and v.shape == (ns,) and v.dtype == np.float64 \
-            and v.flags.c_contiguous:
+            and v.flags.c_contiguous and v.flags.writeable:
         return v
-    return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=np.float64), (ns,)))
+    out = np.empty(ns)
+    out[...] = v
+    return out
 
 
 def tangents(coef, xlo, xhi, vlo, vhi) -> np.ndarray:
