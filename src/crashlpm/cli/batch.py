@@ -1,8 +1,10 @@
 """``crashlpm batch MANIFEST [--scheduler ADDRESS] [--workers N]``: many fits and predictions.
 
 Runs every ``[[fit]]``, its predictions and every ``[[study]]`` of a TOML
-manifest as Dask tasks and records each in the SQLite catalog (default
-``crashlpm.sqlite`` beside the manifest). A second run skips what is done.
+manifest, in this process or as Dask tasks (by default whichever repays:
+:func:`crashlpm.batch.executors.choose`; the output says which and why), and
+records each in the SQLite catalog (default ``crashlpm.sqlite`` beside the
+manifest). A second run skips what is done.
 This process reads the tests; the workers get the conditioned pulses with
 their tasks. ``--scheduler tls://...`` with ``--tls-ca/--tls-cert/--tls-key``
 (or Dask's TLS configuration) for a secured cluster.
@@ -24,8 +26,9 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "batch", help="run the fits, predictions and studies of a manifest",
-        description="Run every fit, prediction and parameter study of a TOML manifest on "
-        "Dask workers and record the results in a SQLite catalog; a second run resumes.")
+        description="Run every fit, prediction and parameter study of a TOML manifest, in "
+        "this process or on Dask workers, and record the results in a SQLite catalog; a "
+        "second run resumes.")
     p.add_argument("manifest", metavar="MANIFEST", help="TOML manifest (see docs/batch.md)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="address of a running Dask scheduler, e.g. tcp://host:8786 or "
