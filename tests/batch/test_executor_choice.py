@@ -107,3 +107,19 @@ def test_local_workers_are_warm_and_deaf_to_ctrl_c_before_their_first_task():
         ex.close()
     assert got == [{"tasks": True, "kernel": 1, "sigint_ignored": True}]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_the_warm_up_runs_each_distinct_model_of_the_fits_once():
+    def fit(**cfg):
+        return SimpleNamespace(kind="fit", config=cfg)
+
+    tasks = [fit(model="kelvin-linear", path="a.csv", seed=1),
+             fit(model="kelvin-linear", path="b.csv", seed=2),          # the same model
+             fit(model="kelvin-linear", path=["a", "b"]),               # two tests: other defaults
+             fit(model="kelvin-piecewise", path="a", breakpoints=1),
+             SimpleNamespace(kind="predict", config={"model": "occupant"})]
+    specs = executors.warm_models(tasks)
+    assert specs == [{"model": "kelvin-linear", "path": ""},
+                     {"model": "kelvin-linear", "path": ["", ""]},
+                     {"model": "kelvin-piecewise", "breakpoints": 1, "path": ""}]
+    assert executors.warm_up(specs + [{"model": "no-such-model", "path": ""}]) == ["no-such-model"]
