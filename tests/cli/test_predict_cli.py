@@ -44,7 +44,10 @@ def test_json_has_the_contract_keys_and_closed_form_numbers(tmp_path, capsys):
         "40 km/h at 1200 kg; 72 km/h at 1200 kg; 40 km/h at 1500 kg; 72 km/h at 1500 kg: "
         "speed outside the calibrated range (54.32-57.68 km/h)",
         "40 km/h at 1200 kg; 56 km/h at 1200 kg; 72 km/h at 1200 kg: "
-        "mass outside the calibrated range (1455-1545 kg)"]
+        "mass outside the calibrated range (1455-1545 kg)",
+        "72 km/h at 1200 kg; 72 km/h at 1500 kg: crush up to 17.21 cm beyond the largest "
+        "crush of the calibration tests: outside the tested envelope, the structure there is "
+        "unknown"]
     assert sum("mass 1200 kg" in w for r in doc["rows"] for w in r["warnings"]) == 3
 
 
@@ -69,6 +72,7 @@ def test_csv_holds_the_rows_of_the_json(tmp_path, capsys):
     assert [c["unphysical"] for c in rows] == ["0", "0", "0", "1", "1"]
     assert "clamped at zero" in rows[4]["warnings"]
     assert rows[4]["extrapolated_ends"] == "x3 v3"
+    assert [c["envelope"] for c in rows] == [j["envelope"] for j in doc["rows"]]
     assert not list(out_csv.parent.glob(".*.tmp"))   # atomic write left no temp file
 
 
@@ -87,6 +91,24 @@ def test_terminal_table_in_the_manner_of_table_2(tmp_path, capsys):
     assert row56[0] == "56" and "cal" in row56 and row72[0] == "72" and "clamp" in row72
     assert any(line.startswith("note: the damping line c(v)") for line in lines)
     assert any(line.startswith("warning: 72 km/h: guard:") for line in lines)
+
+
+def test_a_two_test_fit_is_calibrated_at_both_speeds_and_marks_both_rows(tmp_path, capsys):
+    two = dict(LINEAR, calibrated_range={"speed_kmh": [54.32, 65.92], "mass_kg": [1455, 1545]},
+               tests=[{"path": "embedded:demo", "channel": 1, "mass_kg": 1500.0,
+                       "speed_kmh": 56.0},
+                      {"path": "embedded:demo64", "channel": 1, "mass_kg": 1500.0,
+                       "speed_kmh": 64.0}])
+    fit = write_input(tmp_path, "fit.json", two)
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "48,56,64,72"])
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].startswith("kelvin-linear calibrated at 56 and 64 km/h, 1500 kg; ")
+    marks = {line.split()[0]: "cal" in line.split() for line in lines[3:7]}
+    assert marks == {"48": False, "56": True, "64": True, "72": False}
+    assert "  cal      a calibration test's speed and mass" in lines
+    code, out, err = run_cli(capsys, ["predict", fit, "--speeds-kmh", "48,56,64", "--json"])
+    assert [r["calibration_point"] for r in json.loads(out)["rows"]] == [False, True, True]
 
 
 def test_default_speeds_are_the_seeds_sweep(tmp_path, capsys):
@@ -162,3 +184,4 @@ def test_bad_fit_files_exit_2_naming_the_file(tmp_path, capsys, content, what):
     line = err.strip()
     assert len(line.splitlines()) == 1 and "fit.json" in line and what in line
     assert out == "" and not out_csv.exists()
+
