@@ -1,11 +1,13 @@
 """Units: SI inside, conversions only at the boundary (``io`` and ``cli``).
 
-Constants and converters are plain functions over floats and arrays.
+Constants and converters are plain functions over floats and arrays. numpy
+is imported only when an array is converted: the command line reads this
+module while it builds its parsers, and its help imports no numerical library.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 __all__ = [
     "G",
@@ -25,21 +27,37 @@ KMH_PER_MPS = 3.6
 
 def kmh_to_mps(v):
     """Speed in km/h to m/s."""
+    if isinstance(v, (int, float)):
+        return float(v) / KMH_PER_MPS
+    import numpy as np
+
     return np.asarray(v, dtype=float) / KMH_PER_MPS if np.ndim(v) else float(v) / KMH_PER_MPS
 
 
 def mps_to_kmh(v):
     """Speed in m/s to km/h."""
+    if isinstance(v, (int, float)):
+        return float(v) * KMH_PER_MPS
+    import numpy as np
+
     return np.asarray(v, dtype=float) * KMH_PER_MPS if np.ndim(v) else float(v) * KMH_PER_MPS
 
 
 def g_to_mps2(a):
     """Acceleration in g to m/s^2."""
+    if isinstance(a, (int, float)):
+        return float(a) * G
+    import numpy as np
+
     return np.asarray(a, dtype=float) * G if np.ndim(a) else float(a) * G
 
 
 def mps2_to_g(a):
     """Acceleration in m/s^2 to g."""
+    if isinstance(a, (int, float)):
+        return float(a) / G
+    import numpy as np
+
     return np.asarray(a, dtype=float) / G if np.ndim(a) else float(a) / G
 
 
@@ -63,10 +81,10 @@ _UNITS: dict[str, tuple[str, float, str]] = {
     "MM": ("m", 1.0e-3, "displacement"),
     "M": ("m", 1.0, "displacement"),
     "CM": ("m", 1.0e-2, "displacement"),
-    "DPS": ("rad/s", np.pi / 180.0, "angular_velocity"),
-    "DEG/S": ("rad/s", np.pi / 180.0, "angular_velocity"),
+    "DPS": ("rad/s", math.pi / 180.0, "angular_velocity"),
+    "DEG/S": ("rad/s", math.pi / 180.0, "angular_velocity"),
     "RAD/S": ("rad/s", 1.0, "angular_velocity"),
-    "DEG": ("rad", np.pi / 180.0, "angle"),
+    "DEG": ("rad", math.pi / 180.0, "angle"),
     "RAD": ("rad", 1.0, "angle"),
     "VOL": ("V", 1.0, "voltage"),
     "V": ("V", 1.0, "voltage"),

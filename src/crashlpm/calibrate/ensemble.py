@@ -140,20 +140,18 @@ def effective_samples(window_s: Sequence[float], dt_s: float, filt: Any) -> floa
 
 def chi2_ppf(confidence: float) -> float:
     """``chi2_{1, confidence}`` (3.84 at 95 %)."""
-    from scipy.stats import chi2
+    # scipy.stats.chi2.ppf(confidence, 1) is 2 gammaincinv(1/2, confidence), to the last
+    # bit, from scipy.special (loaded with scipy.optimize) instead of scipy.stats (0.35 s)
+    from scipy.special import gammaincinv
 
-    return float(chi2.ppf(confidence, 1))
+    return float(2.0 * gammaincinv(0.5, confidence))
 
 
 def threshold(best_cost: float, n_eff: float, *, confidence: float = CONFIDENCE) -> float:
     """Largest cost of an ensemble member: ``best exp(chi2_{1,conf} / n_eff)``."""
-    # scipy.stats.chi2.ppf(confidence, 1) is 2 gammaincinv(1/2, confidence), from
-    # scipy.special (loaded with scipy.optimize) instead of scipy.stats (0.35 s)
-    from scipy.special import gammaincinv
-
     if not (math.isfinite(best_cost) and n_eff > 0):
         return best_cost
-    return float(best_cost * math.exp(2.0 * gammaincinv(0.5, confidence) / n_eff))
+    return float(best_cost * math.exp(chi2_ppf(confidence) / n_eff))
 
 
 def _local_refit(problem, z0: np.ndarray, free: np.ndarray, *, max_nfev: int = 40,

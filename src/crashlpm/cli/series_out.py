@@ -16,8 +16,6 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # numpy is imported by the writers, not while the parser is built
     import numpy as np
 
-from ..units import mps_to_kmh
-
 __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_options",
            "check_series_options", "simulation_columns", "simulation_channels",
            "write_simulation", "write_prediction_pulses", "simulation_header"]
@@ -48,6 +46,7 @@ def pulse_csv_text(pulse, *, mass_kg: float | None = None) -> str:
     after a ``# crashlpm:`` line with the impact speed (and ``mass_kg``), so that it
     reads back as a test with no options."""
     from ..io.csvtest import header_line
+    from ..units import mps_to_kmh
 
     k = pulse.kinematics
     head = header_line(mass_kg=None if mass_kg is None else float(mass_kg),
@@ -68,6 +67,7 @@ def simulation_header(res) -> str:
     and impact speed, a second body's mass (and, for two vehicles, its speed towards
     the first)."""
     from ..io.csvtest import header_line
+    from ..units import mps_to_kmh
 
     b = res.bodies
     two = len(b) > 1 and b[1].name == "target"
