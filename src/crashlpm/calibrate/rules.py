@@ -72,6 +72,10 @@ import numpy as np
 
 from ..errors import InputError
 
+# the named rules beyond the lines' ends and the default (the docstring says why) are
+# declared in .defaults, which the command line reads without numpy
+from .defaults import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
+
 __all__ = [
     "EXTRAPOLATIONS",
     "DEFAULT_EXTRAPOLATION",
@@ -83,11 +87,6 @@ __all__ = [
     "line_values",
     "simulate_with_rule",
 ]
-
-#: named rules beyond the ends of piecewise lines
-EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
-#: the default rule (see the module docstring for why)
-DEFAULT_EXTRAPOLATION = "linear-floor"
 
 _LINES = {"stiffness": ("k", "x", "N/m", "m"), "damping": ("c", "v", "N*s/m", "m/s")}
 
@@ -286,3 +285,13 @@ def simulate_with_rule(model, params: Mapping[str, float], *,
     res = engine.simulate(ep, extrapolation=erule, **run)
     return replace(res, model=model.name, options=model.options(),
                    parameters=model.as_dict(model.vector(params)), extrapolation=extrapolation)
+
+
+def _register() -> None:
+    # a two-vehicle run's metrics continue the run to where the fronts part, under its rule
+    from ..analysis.runs import register_rule_runner
+
+    register_rule_runner("linear-floor", simulate_with_rule)
+
+
+_register()

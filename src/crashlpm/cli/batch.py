@@ -1,8 +1,10 @@
 """``crashlpm batch MANIFEST [--scheduler ADDRESS] [--workers N]``: many fits and predictions.
 
 Runs every ``[[fit]]``, its predictions and every ``[[study]]`` of a TOML
-manifest as Dask tasks and records each in the SQLite catalog (default
-``crashlpm.sqlite`` beside the manifest). A second run skips what is done.
+manifest, in this process or as Dask tasks (by default whichever repays:
+:func:`crashlpm.batch.executors.choose`; the output says which and why), and
+records each in the SQLite catalog (default ``crashlpm.sqlite`` beside the
+manifest). A second run skips what is done.
 This process reads the tests; the workers get the conditioned pulses with
 their tasks. ``--scheduler tls://...`` with ``--tls-ca/--tls-cert/--tls-key``
 (or Dask's TLS configuration) for a secured cluster.
@@ -25,8 +27,9 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "batch", help="run the fits, predictions and studies of a manifest",
-        description="Run every fit, prediction and parameter study of a TOML manifest on "
-        "Dask workers and record the results in a SQLite catalog; a second run resumes.",
+        description="Run every fit, prediction and parameter study of a TOML manifest, in "
+        "this process or on Dask workers, and record the results in a SQLite catalog; a "
+        "second run resumes.",
         formatter_class=ExamplesFormatter, epilog=examples(
         "crashlpm batch examples/batch-demo.toml --workers 2",
         "crashlpm batch manifest.toml --workers 0 --catalog runs.sqlite"))
@@ -36,8 +39,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "tls://host:8786 (default: worker processes on this machine, listening "
                    "on 127.0.0.1 only)")
     p.add_argument("--workers", type=whole_number(0), metavar="N",
-                   help="local worker processes (default: the CPUs, at most one per task); "
-                   "0 runs the tasks in this process, without Dask")
+                   help="local worker processes; 0 runs the tasks in this process, without "
+                   "Dask (default: this process for fewer than 8 fits and study chunks, "
+                   "else one worker per CPU; the output says which)")
     p.add_argument("--tls-ca", metavar="FILE",
                    help="CA certificate for a tls:// scheduler (with --tls-cert, --tls-key; "
                    "default: Dask's distributed.comm.tls configuration)")
@@ -126,8 +130,13 @@ def run(args: argparse.Namespace) -> int:
                 for kind, c in summary.counts.items() if c["total"]]
         print(format_table(["task", "total", "skipped (done before)", "done", "failed"], rows))
         rate = summary.tasks_per_s
-        print(f"{summary.ran} tasks ran in {summary.elapsed_s:.1f} s on {summary.workers}"
+        choice = summary.choice
+        where = ("in this process" if choice is not None and choice.mode == "in-process"
+                 else f"on {summary.workers}")
+        print(f"{summary.ran} tasks ran in {summary.elapsed_s:.1f} s {where}"
               + (f" ({rate:.2f} tasks/s)" if rate else "") + f"; catalog {summary.catalog}")
+        if choice is not None:
+            print(f"where: {choice.reason}")
         for path in summary.surfaces:
             print(f"response surface written to {path}")
         for note in summary.notes:

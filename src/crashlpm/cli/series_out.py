@@ -11,10 +11,10 @@ from __future__ import annotations
 import csv
 import io as _io
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from ..units import mps_to_kmh
+if TYPE_CHECKING:  # numpy is imported by the writers, not while the parser is built
+    import numpy as np
 
 __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_options",
            "check_series_options", "simulation_columns", "simulation_channels",
@@ -24,6 +24,8 @@ __all__ = ["write_pulse_csv", "pulse_csv_text", "columns_csv_text", "add_series_
 def columns_csv_text(columns: dict[str, Sequence[float]], *, header: str | None = None) -> str:
     """CSV text of named columns of equal length (full precision; NaN empty), after
     ``header``, a ``# crashlpm:`` comment line (:func:`crashlpm.io.csvtest.header_line`)."""
+    import numpy as np
+
     names = list(columns)
     arrays = [np.asarray(columns[n], dtype=float) for n in names]
     n = arrays[0].size if arrays else 0
@@ -44,6 +46,7 @@ def pulse_csv_text(pulse, *, mass_kg: float | None = None) -> str:
     after a ``# crashlpm:`` line with the impact speed (and ``mass_kg``), so that it
     reads back as a test with no options."""
     from ..io.csvtest import header_line
+    from ..units import mps_to_kmh
 
     k = pulse.kinematics
     head = header_line(mass_kg=None if mass_kg is None else float(mass_kg),
@@ -64,6 +67,7 @@ def simulation_header(res) -> str:
     and impact speed, a second body's mass (and, for two vehicles, its speed towards
     the first)."""
     from ..io.csvtest import header_line
+    from ..units import mps_to_kmh
 
     b = res.bodies
     two = len(b) > 1 and b[1].name == "target"
@@ -119,6 +123,8 @@ def check_series_options(args) -> None:
 
 def _barrier(res):
     """``(t, force)`` of the barrier where the result has one, else None."""
+    import numpy as np
+
     bar = getattr(res, "barrier", None)
     if callable(bar):
         bar = bar()
@@ -133,6 +139,8 @@ def _barrier(res):
 
 def simulation_columns(res) -> dict[str, np.ndarray]:
     """Named columns of a simulation: ``t_s``, ``<body>_x_m``, ... ``barrier_force_n``."""
+    import numpy as np
+
     cols: dict[str, np.ndarray] = {"t_s": np.asarray(res.t, dtype=float)}
     single = len(res.bodies) == 1
     for b in res.bodies:
@@ -148,6 +156,8 @@ def simulation_columns(res) -> dict[str, np.ndarray]:
 def simulation_channels(res):
     """ISO-MME channels of a simulation: displacement, velocity, acceleration
     and force of each body, the barrier force where there is one."""
+    import numpy as np
+
     from ..io.isomme_write import IsoChannel, channel_code
 
     t = np.asarray(res.t, dtype=float)
