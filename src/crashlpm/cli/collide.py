@@ -51,6 +51,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="simulated time from contact, s (default: until the fronts part)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_series_options(p)
+    for action in p._actions:   # the collision's CSV: both cars and their fronts
+        if action.dest == "csv":
+            action.help = ("write the time histories: t_s and, per car (bullet: car a, "
+                           "target: car b), x_m, v_mps, a_mps2, force_n and its front's "
+                           "crush_m, and the mutual crush")
     p.add_argument("--report", metavar="OUT.html", help="write the HTML report")
     return p
 
