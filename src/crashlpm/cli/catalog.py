@@ -44,7 +44,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--surface", metavar="STUDY", help="draw the response surface of STUDY")
     p.add_argument("--metric", default=None, metavar="KEY",
                    help="metric of the surface (default max_crush_m)")
-    p.add_argument("--fit", metavar="NAME", help="write the fit file of fit NAME to --out")
+    p.add_argument("--fit", dest="fit_name", metavar="NAME",
+                   help="write the fit file of fit NAME to --out")
     p.add_argument("--out", metavar="FILE", help="image of --surface (.png, .svg or .pdf), "
                    "or the fit file of --fit")
     return p
@@ -156,12 +157,12 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..io import write_text_atomic
 
-    if args.fit is not None and args.surface is not None:
+    if args.fit_name is not None and args.surface is not None:
         raise InputError("give --fit NAME or --surface STUDY, not both")
-    if args.surface is None and args.fit is None and args.out is not None:
+    if args.surface is None and args.fit_name is None and args.out is not None:
         raise InputError("--out is the image of --surface or the fit file of --fit: give "
                          "--surface STUDY or --fit NAME too (for a table, use --csv)")
-    if args.fit is not None and args.out is None:
+    if args.fit_name is not None and args.out is None:
         raise InputError("--fit needs --out FIT.json, the fit file to write")
     for option, value in (("--csv", args.csv), ("--out", args.out)):
         if value:
@@ -169,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     with Catalog(args.catalog, create=False) as cat:
         if args.surface is not None:
             return _surface(cat, args)
-        if args.fit is not None:
+        if args.fit_name is not None:
             return _fit_file(cat, args)
         table = TABLES[args.table]
         if args.status is not None and table in ("study_points", "runs"):
@@ -193,10 +194,10 @@ def _fit_file(cat, args) -> int:
     """Write the fit file of ``--fit NAME``, checked as ``predict`` reads it."""
     from ..calibrate import Fit
 
-    data = cat.fit_file(args.fit)
-    fit = Fit.from_dict(data, source=f"{args.catalog}: fit {args.fit!r}")
+    data = cat.fit_file(args.fit_name)
+    fit = Fit.from_dict(data, source=f"{args.catalog}: fit {args.fit_name!r}")
     path = fit.save(args.out)
-    print(f"fit {args.fit} ({fit.model}, calibrated at "
+    print(f"fit {args.fit_name} ({fit.model}, calibrated at "
           f"{_calibration(fit)}) written to {path}")
     return 0
 
