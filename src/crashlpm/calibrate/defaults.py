@@ -13,5 +13,5 @@ DEFAULT_WINDOW = "contact-tm"
 DEFAULT_FILTER = "auto"
 #: named rules beyond the ends of piecewise lines (:mod:`crashlpm.calibrate.rules`)
 EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
-#: the default rule (see :mod:`crashlpm.calibrate.rules` for why)
+#: the default rule beyond the lines' ends (the rules module says why)
 DEFAULT_EXTRAPOLATION = "linear-floor"

@@ -71,6 +71,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+
+# the named rules beyond the lines' ends and the default (the docstring says why) are
+# declared in .defaults, which the command line reads without numpy
 from .defaults import DEFAULT_EXTRAPOLATION, EXTRAPOLATIONS
 
 __all__ = [
@@ -84,7 +87,6 @@ __all__ = [
     "line_values",
     "simulate_with_rule",
 ]
-
 
 _LINES = {"stiffness": ("k", "x", "N/m", "m"), "damping": ("c", "v", "N*s/m", "m/s")}
 

@@ -23,6 +23,7 @@ from ..spelling import spell
 from .csvtest import read_csv, vehicle_from_options
 from .ev5 import read_ev5
 from .isomme import read_isomme
+from .nhtsa_tsv import read_nhtsa_tsv, tsv_name
 from .test import CrashTest
 from .text import path_kind
 
@@ -90,6 +91,9 @@ register(Format("iso-mme", lambda p, **_: read_isomme(p),
 register(Format("csv", read_csv, "a CSV file (.csv, .txt, .tsv) whose column headers name "
                 "their unit, or with the unit given",
                 suffixes=(".csv", ".txt", ".tsv", ".dat"), options_own=True))
+register(Format("nhtsa-tsv", lambda p, time_unit=None, **o: read_nhtsa_tsv(p, **o),
+                "an NHTSA per-channel TSV export (vNNNNNtsv.CCC)",
+                matches=lambda p: tsv_name(p) is not None, options_own=True))
 
 
 def _understood() -> str:
