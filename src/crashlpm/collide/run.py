@@ -57,22 +57,12 @@ def _mass(m, fit: Fit, name: str) -> float:
     return float(m)
 
 
-#: fit-file keys a collision does not read (the test pulse, the optimizer's record):
-#: left out of the members' fits, each of which is a checked copy of the fit
-_UNREAD = ("test_pulse", "history", "stages", "space", "optimizer_settings", "provenance")
-
-
 def _members(fit: Fit) -> list[Fit]:
     """The fit and the members a prediction's band takes (``Fit.members()`` less those
     the tests rule out: the rule of :mod:`crashlpm.predict.band`)."""
-    from ..predict.band import BandRule
-    from ..predict.band import _members as band_members
+    from ..predict.band import band_members
 
-    if not fit.ensemble:
-        return [fit]
-    lean = Fit.from_dict({k: v for k, v in fit.data.items() if k not in _UNREAD},
-                         source=fit.source)
-    return [fit, *band_members(lean, BandRule())]
+    return [fit, *band_members(fit)] if fit.ensemble else [fit]
 
 
 def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float | None = None,

@@ -47,7 +47,7 @@ from ..metricspec import METRICS, clip_band
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
 
-__all__ = ["with_band", "run_members", "BAND_WARN_CM_M", "band_width", "BandRule",
+__all__ = ["with_band", "run_members", "band_members", "BAND_WARN_CM_M", "band_width", "BandRule",
            "MEMBER_WEIGHT_MIN", "member_weight", "clip_to_domain"]
 
 #: a band of Cm wider than this (m) gets a warning
@@ -103,10 +103,11 @@ def member_weight(member) -> float:
     return float(w) if isinstance(w, (int, float)) and math.isfinite(w) else 1.0
 
 
-def _members(fit, rule: BandRule) -> list:
+def band_members(fit, rule: BandRule | None = None) -> list:
     """The ensemble's members other than the best set (``Fit.members()``), without
     those the tests rule out (weight below :data:`MEMBER_WEIGHT_MIN`) and, unless
     ``rule.forms``, without those of another model form."""
+    rule = rule or BandRule()
     own = fit.get_model().options()
     out = []
     costs = [c for c in [fit.data.get("cost")] + [m.get("cost") for m in fit.ensemble or []
@@ -188,7 +189,7 @@ def run_members(pred, fit, grid, options: dict, *, rule: BandRule | None = None)
     metric]`` (the best fit first)."""
     from . import sweep
 
-    members = _members(fit, rule or BandRule())
+    members = band_members(fit, rule)
     grid_points = [(m, v) for m, v in grid]
     values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
     for j, r in enumerate(pred.rows):
