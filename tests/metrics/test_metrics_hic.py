@@ -161,3 +161,17 @@ def test_hic_of_analyzed_head_channel_matches_crashmetrics_chain(v10146):
     assert h.hic15 == pytest.approx(c15.value, rel=1e-4)
     assert h.hic36 == pytest.approx(c36.value, rel=1e-4)
     assert (h.hic15_t1_s, h.hic15_t2_s) == pytest.approx((c15.start_time, c15.end_time), abs=1e-6)
+
+
+def test_a_tie_of_windows_gives_the_earliest_whatever_the_clock():
+    # a 60 g plateau of 30 ms: every 15 ms window inside has the same HIC; rounding of a
+    # shifted clock must not move the window found (the earliest of the equal ones)
+    t = np.arange(0.0, 0.1, 1e-4)
+    a = np.where((t >= 0.02) & (t < 0.05), 60.0 * 9.80665, 0.0)
+    h0 = hic15(t, a)
+    for shift in (0.5, 1.7, 123.4):
+        h = hic15(t + shift, a)
+        assert h.value == pytest.approx(h0.value, rel=1e-9)
+        assert h.t1_s - shift == pytest.approx(h0.t1_s, abs=1e-9)
+        assert h.t2_s - shift == pytest.approx(h0.t2_s, abs=1e-9)
+    assert h0.t1_s == pytest.approx(0.02, abs=1e-9) and h0.t2_s - h0.t1_s == pytest.approx(0.015, abs=2e-4)

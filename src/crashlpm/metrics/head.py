@@ -17,6 +17,7 @@ m/s^2 and converted with ``gravity`` = :data:`crashlpm.units.G`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -64,6 +65,10 @@ def resultant(time, ax, ay=None, az=None) -> tuple[np.ndarray, np.ndarray]:
     return t, np.sqrt(total)
 
 
+#: relative difference under which two windows' HIC are the same value (rounding)
+TIE_RTOL = 1e-9
+
+
 def hic(time, accel, *, window_s: float = 0.015, gravity: float = G) -> HIC:
     """HIC of a resultant head acceleration, maximum interval ``window_s``.
 
@@ -107,18 +112,32 @@ def hic(time, accel, *, window_s: float = 0.015, gravity: float = G) -> HIC:
             "HIC needs the resultant magnitude")
     F = cumulative(t, a / g, 0.0)
     limit = width * (1.0 + 1e-9)
-    best, i1, i2 = -1.0, 0, 1
-    n = t.size
-    for k in range(1, n):
+
+    def values(k: int) -> np.ndarray:
+        d = t[k:] - t[:-k]
+        mean = np.maximum(F[k:] - F[:-k], 0.0) / d
+        return np.where(d <= limit, d * mean ** 2.5, -1.0)
+
+    best_k = []  # the largest HIC of each window length k (samples)
+    for k in range(1, t.size):
         d = t[k:] - t[:-k]
         if d[0] > limit and d.min() > limit:
             break
-        mean = np.maximum(F[k:] - F[:-k], 0.0) / d
-        val = np.where(d <= limit, d * mean ** 2.5, -1.0)
-        j = int(np.argmax(val))
-        if val[j] > best:
-            best, i1, i2 = float(val[j]), j, j + k
-    return HIC(value=best, t1_s=float(t[i1]), t2_s=float(t[i2]), window_s=width)
+        best_k.append(float(values(k).max()))
+    top = max(best_k, default=-1.0)
+    # windows whose HIC equals the largest to rounding (a time shift of the record
+    # moves the last digits): the earliest, then the shortest, so that the window
+    # found does not depend on where the record's clock starts
+    near = top - TIE_RTOL * abs(top)
+    chosen = (math.inf, 0, 0, top)  # (t1, k, first sample, HIC)
+    for k, v in enumerate(best_k, start=1):
+        if v >= near:
+            val = values(k)
+            j = int(np.argmax(val >= near))
+            chosen = min(chosen, (float(t[j]), k, j, float(val[j])))
+    _t1, k, i1, best = chosen
+    k = max(k, 1)
+    return HIC(value=best, t1_s=float(t[i1]), t2_s=float(t[i1 + k]), window_s=width)
 
 
 def hic15(time, accel, *, gravity: float = G) -> HIC:
