@@ -16,6 +16,7 @@ import argparse
 import math
 
 from .common import check_output, finite_float, format_table, positive_float, print_json
+from .help_text import ExamplesFormatter, examples
 from .series_out import add_series_options, check_series_options, write_simulation
 
 __all__ = ["add_parser", "run"]
@@ -32,7 +33,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
         description="Predict a head-on collision of two cars from each car's own barrier "
         "fit: the fronts in series through a massless interface, each car's own motion "
         "from its own mass; each car's delta-V, own crush, peak and energy, the mutual "
-        "crush, a band from both fits' members, and warnings.")
+        "crush, a band from both fits' members, and warnings.",
+        formatter_class=ExamplesFormatter, epilog=examples(
+            "crashlpm collide camry.json taurus.json --speed-kmh 56 --speed2-kmh 56",
+            "crashlpm collide a.json b.json --speed-kmh 90 --speed2-kmh 0 --mass2-kg 2100 "
+            "--json --report headon.html"))
     p.add_argument("fit_a", metavar="A.json", help="fit file of car a (a one-mass barrier model)")
     p.add_argument("fit_b", metavar="B.json", help="fit file of car b")
     p.add_argument("--speed-kmh", type=finite_float, required=True, metavar="V1",
