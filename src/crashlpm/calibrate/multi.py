@@ -236,6 +236,8 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
     one = {"x": full.bodies[0].x, "force_n": full.bodies[0].force} \
         if len(model.body_names) == 1 else {}
     m_model = _fit._metrics(vk, case.test.speed_mps, **one) if ok else {}
+    if ok and hasattr(model, "crush_work"):  # a front's table and rate law: their shares
+        m_model.update(model.crush_work(params, full.bodies[0].x, full.bodies[0].v).to_dict())
     m_model2 = None
     if ok and len(full.bodies) > 1:
         from ..analysis import run_metrics
@@ -332,6 +334,8 @@ def calibrate_tests(
     each = ([float(out.cost)] if len(problems) == 1 and problem is problems[0]
             else [float(p.cost(out.z[None])[0]) for p in problems])
     runs = [_test_record(model, c, params, cst) for c, cst in zip(cases, each)]
+    for c, r in zip(cases[1:], runs[1:]):  # the first test's pulse is the file's test_pulse
+        r["record"]["test_pulse"] = pulse_record(c.ks[0])
     first, run0 = cases[0], runs[0]
     status = opt_status = status_of(out.termination, float(out.cost))
     message = out.message

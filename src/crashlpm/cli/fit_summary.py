@@ -74,6 +74,10 @@ def print_summary(result) -> None:
                            [[i + 1, w, w / (2 * math.pi), z] for i, (w, z) in
                             enumerate(zip(modes["natural_frequencies_rad_s"],
                                           modes["damping_ratios"]))], align="rrrr"))
+    if "crush_work_j" in mm:  # a front structure: its table's and its rate law's shares
+        from ..models.front_energy import crush_work_text
+
+        print(crush_work_text(mm))
     _print_rating(data)
     _print_misses(result)
     _print_averages(data)

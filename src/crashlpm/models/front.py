@@ -336,6 +336,13 @@ class FrontStructureModel(Model):
         return kt * m_inv, ct * m_inv, lambda: ()
 
     # -- the curve ----------------------------------------------------------------------
+    def crush_work(self, params, x, v):
+        """The run's crush work to its largest crush, the table's and the rate law's
+        parts (:func:`crashlpm.models.front_energy.crush_work`)."""
+        from .front_energy import crush_work
+
+        return crush_work(self, params, x, v)
+
     def spring_force(self, params, x, *, extrapolation: str = "linear") -> np.ndarray:
         """Quasi-static loading force ``Fs(x)`` of one set at crushes ``x``, N (>= 0)."""
         P = self.vector(params)[None, :]

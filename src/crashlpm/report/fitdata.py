@@ -133,7 +133,10 @@ def _check_report_keys(fit: Mapping[str, Any], source: str) -> None:
 
 
 def _pulse_series(rec: Mapping[str, Any], name: str):
-    arr = [np.asarray(rec[k], dtype=float) for k in ("t_s", "a_mps2", "v_mps", "x_m")]
+    try:
+        arr = [np.asarray(rec[k], dtype=float) for k in ("t_s", "a_mps2", "v_mps", "x_m")]
+    except (KeyError, TypeError, ValueError):
+        return None
     if len({a.size for a in arr}) != 1 or arr[0].size < 2:
         return None
     return (name, *arr)
@@ -284,9 +287,15 @@ def front_characteristics(model, params, max_crush_m: float, v0_mps: float, rule
 
 
 def _read_pulse(fit: Mapping[str, Any], rec: Mapping[str, Any]):
-    """The conditioned pulse of a further calibration test, read again from its file
-    with the first test's filter and contact rule: ``[(name, t, a, v, x)]``, or
-    ``(None, why)``."""
+    """The conditioned pulse of a further calibration test: the fit file's record of
+    it (``test_pulse`` of its entry in ``tests``) or, in a fit file written before
+    those were kept, read again from its file with the first test's filter and
+    contact rule: ``[(name, t, a, v, x)]``, or ``(None, why)``."""
+    if isinstance(rec.get("test_pulse"), Mapping):
+        name = f"channel {rec.get('channel')}"
+        series = _pulse_series(rec["test_pulse"], name)
+        if series is not None:
+            return [series], None
     from ..analysis import analyze_channel
     from ..errors import CrashLPMError
     from ..io import open_test
