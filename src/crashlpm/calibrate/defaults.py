@@ -8,3 +8,10 @@ DEFAULT_OPTIMIZER = "de+lsq"
 DEFAULT_MODEL = "front-structure"
 DEFAULT_OBJECTIVE = "nsse"
 DEFAULT_WINDOW = "contact-tm"
+#: the filter of a fit's test channels: each channel's SAE J211-1 class (CFC 60 for
+#: vehicle structure, 180 for a chest, 600 for an engine block, 1000 for a head)
+DEFAULT_FILTER = "auto"
+#: named rules beyond the ends of piecewise lines (:mod:`crashlpm.calibrate.rules`)
+EXTRAPOLATIONS = ("linear-floor", "linear", "hold")
+#: the default rule beyond the lines' ends (the rules module says why)
+DEFAULT_EXTRAPOLATION = "linear-floor"

@@ -27,6 +27,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from ..signals.integrate import Kinematics
+from ..units import mps_to_kmh
 from . import defaults as _defaults
 from . import fit as _fit
 from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER
@@ -54,6 +55,8 @@ class TestPulses:
     static_crush_m: float | None = None
     provenance: Mapping[str, Any] | None = None
     fixed: Mapping[str, float] | None = None
+    #: what the checks of its channels found (:mod:`crashlpm.calibrate.data_checks`)
+    warnings: tuple[str, ...] = ()
 
 
 class MultiProblem:
@@ -134,7 +137,8 @@ def _as_test(obj) -> TestPulses:
                           speed_mps=float(obj["speed_mps"]), mass2_kg=obj.get("mass2_kg"),
                           speed2_mps=obj.get("speed2_mps"),
                           static_crush_m=obj.get("static_crush_m"),
-                          provenance=obj.get("provenance"), fixed=obj.get("fixed"))
+                          provenance=obj.get("provenance"), fixed=obj.get("fixed"),
+                          warnings=tuple(obj.get("warnings") or ()))
     raise InputError(f"expected a test's kinematics and conditions, got {type(obj).__name__}")
 
 
@@ -232,6 +236,8 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
     one = {"x": full.bodies[0].x, "force_n": full.bodies[0].force} \
         if len(model.body_names) == 1 else {}
     m_model = _fit._metrics(vk, case.test.speed_mps, **one) if ok else {}
+    if ok and hasattr(model, "crush_work"):  # a front's table and rate law: their shares
+        m_model.update(model.crush_work(params, full.bodies[0].x, full.bodies[0].v).to_dict())
     m_model2 = None
     if ok and len(full.bodies) > 1:
         from ..analysis import run_metrics
@@ -244,7 +250,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
     prov = dict(case.test.provenance or {})
     rec: dict[str, Any] = {
         "path": prov.get("path"), "channel": prov.get("channel"),
-        "mass_kg": float(case.test.mass_kg), "speed_kmh": float(case.test.speed_mps) * 3.6,
+        "mass_kg": float(case.test.mass_kg), "speed_kmh": mps_to_kmh(case.test.speed_mps),
         "window_s": list(case.win), "metrics_test": case.m_test, "metrics_model": m_model,
         "cost": float(cost),
         "iso18571": _iso18571(case.ks[0], vk.a, case.m_test.get("time_of_max_crush_s"))
@@ -256,7 +262,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
 
 
 def _range(cases: list[_Case]) -> dict[str, list[float]]:
-    v = [c.test.speed_mps * 3.6 for c in cases]
+    v = [mps_to_kmh(c.test.speed_mps) for c in cases]
     m = [c.test.mass_kg for c in cases]
     tol = RANGE_TOLERANCE
     return {"speed_kmh": [min(v) * (1 - tol), max(v) * (1 + tol)],
@@ -294,8 +300,8 @@ def calibrate_tests(
     parameter sets nearly as good as the best. The other arguments are those
     of :func:`~crashlpm.calibrate.fit.calibrate_pulses`.
     """
-    from .defaults import DEFAULT_WINDOW
     from .ensemble import build_ensemble
+    from .request import default_window
 
     items = [_as_test(t) for t in tests]
     if not items:
@@ -303,7 +309,7 @@ def calibrate_tests(
     obj = objective if isinstance(objective, Objective) else Objective(
         name=objective, weights=dict(weights or {}))
     if window is None:
-        window = "contact-end" if getattr(model, "unloading", None) else DEFAULT_WINDOW
+        window = default_window(model)
     cases = [_case(t, model, window, scheme, extrapolation) for t in items]
     space = _shared_space(model, cases, bounds, fixed, free_line_ends)
     problems = [Problem(model, c.ref, space, obj, c.sim, static_crush_m=c.test.static_crush_m)
@@ -328,6 +334,8 @@ def calibrate_tests(
     each = ([float(out.cost)] if len(problems) == 1 and problem is problems[0]
             else [float(p.cost(out.z[None])[0]) for p in problems])
     runs = [_test_record(model, c, params, cst) for c, cst in zip(cases, each)]
+    for c, r in zip(cases[1:], runs[1:]):  # the first test's pulse is the file's test_pulse
+        r["record"]["test_pulse"] = pulse_record(c.ks[0])
     first, run0 = cases[0], runs[0]
     status = opt_status = status_of(out.termination, float(out.cost))
     message = out.message
@@ -354,12 +362,13 @@ def calibrate_tests(
         "nfev": int(out.nfev), "generations": int(out.nit), "elapsed_s": elapsed,
         "kernel_s": kernel_s, "overhead_s": max(0.0, elapsed - kernel_s),
         "termination": out.termination, "message": message, "status": status,
-        "success": status == 0, "mass_kg": float(m1), "speed_kmh": float(v1) * 3.6,
+        "success": status == 0, "mass_kg": float(m1), "speed_kmh": mps_to_kmh(v1),
         "scheme": scheme, "extrapolation": extrapolation, "calibrated_range": _range(cases),
         "metrics_test": first.m_test, "metrics_model": run0["record"]["metrics_model"],
         "quality": _quality(first.ks[0], run0["full"], first.win)
         if run0["record"]["metrics_model"] else None,
-        "warnings": _warnings(space, params, opt_status, out.termination)
+        "warnings": list(dict.fromkeys(w for t in items for w in t.warnings))
+        + _warnings(space, params, opt_status, out.termination)
         + ([message] if status == -1 and opt_status != -1 else []),
         "iso18571": run0["record"]["iso18571"],
         "history": _thin(out.history),
@@ -369,7 +378,8 @@ def calibrate_tests(
     }
     _second_body(data, first, run0)
     full0 = run0["full"]
-    if model.name == "occupant" and len(first.ks) > 1 and len(full0.bodies) > 1 and run0["ok"]:
+    if callable(getattr(model, "slack_of", None)) and len(first.ks) > 1 \
+            and len(full0.bodies) > 1 and run0["ok"]:  # a restrained occupant
         data["occupant"] = _fit._occupant_metrics(first.ks, full0, first.ks[0].t,
                                                   model.slack_of(params))
     if callable(getattr(model, "modes", None)) and first.test.mass2_kg is not None:
@@ -420,7 +430,7 @@ def _second_body(data: dict, first: _Case, run0: dict) -> None:
     if t.mass2_kg is not None:
         data["mass2_kg"] = float(t.mass2_kg)
     if t.speed2_mps is not None:
-        data["speed2_kmh"] = float(t.speed2_mps) * 3.6
+        data["speed2_kmh"] = mps_to_kmh(t.speed2_mps)
     ks, full = first.ks, run0["full"]
     if first.pair is not None:
         data["metrics_test2"] = first.pair.target

@@ -27,8 +27,9 @@ its loading curve. The energy it gives back is ``Sm^2 / (2 ku)``. The
 front's unloading stiffness is the parameter ``ku`` (N/m); the engine
 element's is ``eku_ratio`` times ``ek`` (``eku_ratio >= 1``: the line
 never gives back more than the linear element stored). The dampers act on
-top of the springs. ``unloading=None`` keeps the elastic springs (fit
-files written before the rule existed load that way).
+top of the springs; the front's damper force is kept non-decreasing in the
+rate (:mod:`crashlpm.models.damper`). ``unloading=None`` keeps the elastic
+springs (fit files written before the rule existed load that way).
 
 Calibration: ``crashlpm fit --model body-engine --channel BODY --channel2
 ENGINE`` compares the model with both accelerometers.
@@ -44,9 +45,10 @@ import numpy as np
 
 from ..errors import InputError, ParameterError
 from .base import Model, Prepared
+from .damper import monotone_damping
 from .elements import Element
 from .kelvin import contact_limits
-from .kernel_bodyengine import T_FMAX, T_XMAX, run_body_engine
+from .kernel_bodyengine import T_SET, run_body_engine
 from .params import ParameterSpec
 from .stability import R_CT, R_KT, energy_reach, largest_eig, line_parts, tangents
 
@@ -73,6 +75,12 @@ _UNLOAD = (
 UNLOADING = (None, "plastic")
 _FRACTION = ParameterSpec("ef", "1", 0.08, 0.35, ENGINE_FRACTION,
                           "engine block share of the test mass", "ratio", positive=True)
+
+
+def _damping_end(element: Element, cols):
+    """The damping line's named end ``v(n+1)`` per set, or None."""
+    ends = [i for i, s in enumerate(element.specs) if s.end_of == "impact_speed"]
+    return cols[:, ends[0]] if ends else None
 
 
 @dataclass(frozen=True)
@@ -149,7 +157,9 @@ class BodyEngineModel(Model):
     def _prepare(self, P, m1, v1, m2, v2, extrapolation) -> Prepared:
         ns = P.shape[0]
         nf = len(self.front.specs)
-        front = self.front.coefficients(P[:, :nf], extrapolation=extrapolation)
+        # the front's damper force non-decreasing in rate, as in the two-vehicle model
+        front = monotone_damping(self.front.coefficients(P[:, :nf], extrapolation=extrapolation),
+                                 _damping_end(self.front, P[:, :nf]))
         plastic = self.unloading == "plastic"
         links = np.zeros((ns, 7))
         links[:, :5] = P[:, nf:nf + 5]
@@ -185,11 +195,12 @@ class BodyEngineModel(Model):
                                plastic=self.unloading == "plastic")
 
     def _permanent_set(self, prep, track):
-        """The front's set ``max(xm - Sm / ku, 0)`` after the run (None: elastic)."""
+        """The body's crush when the front leaves the barrier (None: elastic): the one
+        definition of the search, the polish and the report (see
+        :func:`~crashlpm.models.kernel_bodyengine.be_kernel`)."""
         if self.unloading != "plastic":
             return None
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.maximum(track[T_XMAX] - track[T_FMAX] / prep.args["links"][:, 5], 0.0)
+        return track[T_SET].copy()
 
     def _responses(self, prep, out, t):
         rows = [np.ascontiguousarray(out[k].T) for k in range(9)]

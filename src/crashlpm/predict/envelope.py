@@ -143,7 +143,7 @@ def tested_crush(fit) -> dict[str, float]:
     dict
         Front name -> m (NaN where no run gave a value).
     """
-    from .fitfile import load_fit
+    from ..calibrate.result import load_fit
 
     fi = load_fit(fit)
     model = fi.get_model()

@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from ..calibrate.result import calibration_tests
+from ..calibrate.result import calibration_tests, load_fit
+from ..calibrate.rules import DEFAULT_EXTRAPOLATION, check_rule, engine_setup, line_ends
 from ..errors import FormatError, InputError
 from ..units import kmh_to_mps, mps_to_kmh
 from .envelope import envelope_findings, envelope_term, tested_crush
-from .fitfile import load_fit
 from .guards import (
     Finding,
     clamp_warnings,
@@ -31,7 +31,6 @@ from .guards import (
     range_warnings,
 )
 from .result import _MODEL_KEYS, METRIC_KEYS, Prediction, PredictionRow
-from .rules import DEFAULT_EXTRAPOLATION, check_rule, engine_setup, line_ends
 
 __all__ = ["predict", "Prediction", "PredictionRow", "METRIC_KEYS"]
 
