@@ -29,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..calibrate.rules import LineEnd, piecewise_elements
+from ..families import FAMILIES
 from ..units import mps_to_kmh
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
@@ -78,9 +79,14 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
+def _fronts_in_series(model) -> bool:
+    """Whether the model's bodies meet each other, fronts in series, not a barrier."""
+    return not FAMILIES[model.name].meets_barrier
+
+
 def crush_coordinate(model, res) -> np.ndarray:
     """The model's crush series: barrier crush, or the total crush of two vehicles, m."""
-    if model.name == "two-vehicle":
+    if _fronts_in_series(model):
         return res.bodies[0].extra["total_crush_m"]
     return res.bodies[0].x
 
@@ -95,7 +101,7 @@ def element_motion(model, res) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     dt = res.dt_s
     for prefix, _el in piecewise_elements(model):
-        if model.name == "two-vehicle":
+        if _fronts_in_series(model):
             b = 0 if prefix == "b" else 1
             u = res.bodies[b].extra["crush_m"]
             w = np.gradient(u, dt) if u.size > 1 else np.zeros_like(u)
@@ -118,7 +124,7 @@ def element_rates(model, res, motion=None) -> dict[str, float]:
     """``{prefix: largest |rate|, m/s}`` of each element during a run: each car's own
     crush rate for two vehicles (whatever their elements), else the piecewise
     elements' rates of :func:`element_motion`."""
-    if model.name == "two-vehicle":
+    if _fronts_in_series(model):
         out = {}
         for prefix, body in zip(("b", "t"), res.bodies):
             u = np.asarray(body.extra["crush_m"], float)
