@@ -298,7 +298,8 @@ def band_scan(fit: dict, speeds_kmh, rules: dict, truths: dict) -> dict:
     (a metric without a band: None)."""
     from crashlpm.calibrate import Fit
     from crashlpm.predict import predict
-    from crashlpm.predict.band import run_members, with_band
+    from crashlpm.predict.band import with_band
+    from crashlpm.predict.sweep import run_members
 
     fi = Fit.from_dict(fit)
     speeds = [float(v) for v in speeds_kmh]

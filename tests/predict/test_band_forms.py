@@ -75,11 +75,14 @@ def test_a_member_of_another_form_runs_as_its_own_model_and_a_ruled_out_one_is_l
     # a rule without the other forms leaves them out too
     from crashlpm.predict import predict
     from crashlpm.predict.band import with_band
+    from crashlpm.predict.sweep import run_members
 
     fi = crashlpm.load_fit(dict(fit, ensemble=[dict(member, weight=1.0)]))
     base = predict(fi, speeds_kmh=[40.0], band=False)
     opts = {"duration_s": base.duration_s, "dt_s": base.dt_s}
-    no_forms = with_band(base, fi, [(M, 40.0)], opts, rule=BandRule(forms=False)).rows[0]
+    rule = BandRule(forms=False)
+    runs = run_members(base, fi, [(M, 40.0)], opts, rule=rule)
+    no_forms = with_band(base, fi, [(M, 40.0)], opts, rule=rule, runs=runs).rows[0]
     assert no_forms.band_ensemble["max_crush_m"][0] == pytest.approx(
         no_forms.metrics["max_crush_m"])
 

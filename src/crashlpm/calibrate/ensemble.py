@@ -262,8 +262,8 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
                    profile: bool = True, steps: Sequence[float] = PROFILE_STEPS,
                    max_nfev: int = 12, confidence: float = CONFIDENCE,
                    population: int = POPULATION_MEMBERS,
-                   forms: bool | Sequence[Mapping[str, Any]] = FORMS_DEFAULT
-                   ) -> dict[str, Any]:
+                   forms: bool | Sequence[Mapping[str, Any]] = FORMS_DEFAULT,
+                   calibrate_tests=None) -> dict[str, Any]:
     """The fit file's ``ensemble``, ``ensemble_rule`` and ``ensemble_summary``.
 
     Parameters
@@ -293,6 +293,10 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
     forms : bool or sequence of mapping
         Fit the other model forms of :data:`FORM_ALTERNATIVES` (True), none
         (False), or these option sets (each replacing the model's options).
+    calibrate_tests : callable, optional
+        What calibrates each other form
+        (:func:`crashlpm.calibrate.multi.calibrate_tests`, which passes itself);
+        without it no other form is fitted.
     """
     from .optimizers import run_optimizer
 
@@ -325,8 +329,9 @@ def build_ensemble(problem, z_best, best_cost: float, *, model, cases, optimizer
                 for p, m in zip(P, members)]
     t_forms = time.perf_counter()
     alts = (_forms(problem, model, cases, optimizer=optimizer, seed=seed, settings=settings,
-                   polish_settings=polish_settings, forms=forms)
-            if forms and math.isfinite(best_cost) else [])
+                   polish_settings=polish_settings, forms=forms,
+                   calibrate_tests=calibrate_tests)
+            if forms and calibrate_tests is not None and math.isfinite(best_cost) else [])
     for opts, params, cost in alts:
         own = model.options()
         diff = {k: v for k, v in opts.items() if own.get(k, _DEFAULT_OF.get(k)) != v}

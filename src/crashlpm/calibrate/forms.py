@@ -63,11 +63,12 @@ def _window(cases):
     return None
 
 
-def fit_forms(problem, model, cases, *, optimizer, seed, settings, polish_settings, forms
-           ) -> list[tuple[dict, dict, float]]:
-    """``(options, parameters, cost)`` of the best set of each other model form."""
+def fit_forms(problem, model, cases, *, optimizer, seed, settings, polish_settings, forms,
+              calibrate_tests) -> list[tuple[dict, dict, float]]:
+    """``(options, parameters, cost)`` of the best set of each other model form, each
+    calibrated by ``calibrate_tests`` (:func:`crashlpm.calibrate.multi.calibrate_tests`,
+    given by the calibration that asks: the forms' fits are calibrations of their own)."""
     from ..models import get_model
-    from .multi import calibrate_tests
 
     window = _window(cases)
     if window is None:

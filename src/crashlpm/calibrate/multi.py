@@ -29,12 +29,13 @@ from ..errors import InputError
 from ..signals.integrate import Kinematics
 from ..units import mps_to_kmh
 from . import defaults as _defaults
-from . import fit as _fit
+from . import records as _rec
 from .defaults import DEFAULT_OBJECTIVE, DEFAULT_OPTIMIZER
-from .fit import _check_pulses, _iso18571, _quality, _thin, _warnings, pulse_record
 from .fitfile import RANGE_TOLERANCE
 from .objectives import Objective, resolve_window
+from .optimizers import run_optimizer
 from .problem import Counters, Problem
+from .records import _check_pulses, _iso18571, _quality, _thin, _warnings, pulse_record
 from .result import FIT_FORMAT, Fit, run_settings, status_of
 from .space import ParameterSpace, default_bounds
 
@@ -165,9 +166,9 @@ def _case(test: TestPulses, model, window, scheme, extrapolation) -> _Case:
     for k in ks[1:]:
         if k.t.size != t.size or not np.allclose(k.t, t, rtol=0, atol=1e-9):
             raise InputError("the bodies' signals must share one time grid from contact")
-    pair = _fit._pair_test(model, ks, test.mass_kg, test.mass2_kg, test.speed_mps,
+    pair = _rec._pair_test(model, ks, test.mass_kg, test.mass2_kg, test.speed_mps,
                            test.speed2_mps)
-    m_test = (_fit._metrics(ks[0], test.speed_mps, static_crush_m=test.static_crush_m)
+    m_test = (_rec._metrics(ks[0], test.speed_mps, static_crush_m=test.static_crush_m)
               if pair is None else pair.bullet)
     tm = m_test.get("time_of_max_crush_s")
     if pair is not None and not (tm is not None and np.isfinite(tm)) \
@@ -235,7 +236,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
     ok = not (full.nonfinite or full.diverged)
     one = {"x": full.bodies[0].x, "force_n": full.bodies[0].force} \
         if len(model.body_names) == 1 else {}
-    m_model = _fit._metrics(vk, case.test.speed_mps, **one) if ok else {}
+    m_model = _rec._metrics(vk, case.test.speed_mps, **one) if ok else {}
     if ok and hasattr(model, "crush_work"):  # a front's table and rate law: their shares
         m_model.update(model.crush_work(params, full.bodies[0].x, full.bodies[0].v).to_dict())
     m_model2 = None
@@ -321,7 +322,7 @@ def calibrate_tests(
     settings = _family_settings(model, optimizer, settings)
     polish_settings = _family_settings(model, optimizer, polish_settings, polish=True)
     start = time.perf_counter()
-    out = _fit.run_optimizer(problem, optimizer, seed=seed, settings=dict(settings or {}),
+    out = run_optimizer(problem, optimizer, seed=seed, settings=dict(settings or {}),
                         polish_settings=dict(polish_settings or {}))
     elapsed = time.perf_counter() - start
     kernel_s = problem.counters.kernel_s
@@ -380,7 +381,7 @@ def calibrate_tests(
     full0 = run0["full"]
     if callable(getattr(model, "slack_of", None)) and len(first.ks) > 1 \
             and len(full0.bodies) > 1 and run0["ok"]:  # a restrained occupant
-        data["occupant"] = _fit._occupant_metrics(first.ks, full0, first.ks[0].t,
+        data["occupant"] = _rec._occupant_metrics(first.ks, full0, first.ks[0].t,
                                                   model.slack_of(params))
     if callable(getattr(model, "modes", None)) and first.test.mass2_kg is not None:
         data["modes"] = model.modes(params, mass_kg=float(m1),
@@ -395,7 +396,8 @@ def calibrate_tests(
         opts = dict(ensemble) if isinstance(ensemble, Mapping) else {}
         ens = build_ensemble(problem, out.z, float(out.cost), model=model, cases=cases,
                              optimizer=optimizer, seed=seed, settings=settings,
-                             polish_settings=polish_settings, **opts)
+                             polish_settings=polish_settings, calibrate_tests=calibrate_tests,
+                             **opts)
         data.update(ens)
         data["warnings"] = data["warnings"] + ens.get("ensemble_warnings", [])
         data.pop("ensemble_warnings", None)
@@ -441,8 +443,8 @@ def _second_body(data: dict, first: _Case, run0: dict) -> None:
     elif len(ks) > 1 and len(full.bodies) > 1:
         v2 = float(ks[1].v[0])
         if v2 > 0:
-            data["metrics_test2"] = _fit._metrics(ks[1], v2)
+            data["metrics_test2"] = _rec._metrics(ks[1], v2)
             b = full.bodies[1]
-            data["metrics_model2"] = _fit._metrics(Kinematics(t=ks[1].t, a=b.a, v=b.v, x=b.x), v2) \
+            data["metrics_model2"] = _rec._metrics(Kinematics(t=ks[1].t, a=b.a, v=b.v, x=b.x), v2) \
                 if run0["ok"] else {}
         data["test_pulse2"] = pulse_record(ks[1])

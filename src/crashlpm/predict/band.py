@@ -47,7 +47,7 @@ from ..metricspec import METRICS, clip_band
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
 
-__all__ = ["with_band", "run_members", "band_members", "BAND_WARN_CM_M", "band_width", "BandRule",
+__all__ = ["with_band", "band_members", "BAND_WARN_CM_M", "band_width", "BandRule",
            "MEMBER_WEIGHT_MIN", "member_weight", "clip_to_domain"]
 
 #: a band of Cm wider than this (m) gets a warning
@@ -183,28 +183,8 @@ def _envelope_band(row, model_name: str, softening: float | None = None
     return out
 
 
-def run_members(pred, fit, grid, options: dict, *, rule: BandRule | None = None) -> tuple:
-    """``(members, values, batches)``: the ensemble's members of :func:`with_band`
-    (under ``rule``'s choice of members) run on the rows' grid, ``values[i, row,
-    metric]`` (the best fit first)."""
-    from . import sweep
-
-    members = band_members(fit, rule)
-    grid_points = [(m, v) for m, v in grid]
-    values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
-    for j, r in enumerate(pred.rows):
-        values[0, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
-    batches = []
-    for i, member in enumerate(members, start=1):
-        p = sweep.predict(member, points=grid_points, band=False, **options)
-        batches.append(p.batch)
-        for j, r in enumerate(p.rows):
-            values[i, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
-    return members, values, tuple(batches)
-
-
-def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
-              runs: tuple | None = None):
+def with_band(pred, fit, grid, options: dict, *, runs: tuple,
+              rule: BandRule | None = None):
     """``pred`` with a band in every row, from the ensemble of ``fit`` (see the module).
 
     Parameters
@@ -218,15 +198,16 @@ def with_band(pred, fit, grid, options: dict, *, rule: BandRule | None = None,
         The keywords of :func:`crashlpm.predict.predict` the rows ran with.
     rule : BandRule, optional
         Which parts make the band (default all).
-    runs : tuple, optional
-        :func:`run_members` of the same rows and ``rule.forms``, to build
-        bands of several rules from one set of runs.
+    runs : tuple
+        :func:`crashlpm.predict.sweep.run_members` of the same rows under
+        ``rule``'s choice of members (one set of runs may build the bands of
+        several rules).
     """
     rule = rule or BandRule()
     points = calibration_points(fit)
     kappa = (form_coefficient(fit.model, fit.model_options) if rule.coefficient is None
              else float(rule.coefficient))
-    members, values, batches = runs or run_members(pred, fit, grid, options, rule=rule)
+    members, values, batches = runs
     if not members and not points and not rule.envelope:
         return pred
     rows = []

@@ -32,7 +32,7 @@ from .guards import (
 )
 from .result import _MODEL_KEYS, METRIC_KEYS, Prediction, PredictionRow
 
-__all__ = ["predict", "Prediction", "PredictionRow", "METRIC_KEYS"]
+__all__ = ["predict", "run_members", "Prediction", "PredictionRow", "METRIC_KEYS"]
 
 
 def _values(v, name: str) -> list[float]:
@@ -315,8 +315,29 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
     if band and fi.ensemble:
         from .band import with_band
 
-        out = with_band(out, fi, grid, dict(
-            extrapolation=rule, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
-            mass2_kg=mass2_kg, duration_s=duration, scheme=scheme, dt_s=dt,
-            crush_limit_m=crush_limit_m, tested_crush_m=tested))
+        opts = dict(extrapolation=rule, speed2_kmh=speed2_kmh, speed2_mps=speed2_mps,
+                    mass2_kg=mass2_kg, duration_s=duration, scheme=scheme, dt_s=dt,
+                    crush_limit_m=crush_limit_m, tested_crush_m=tested)
+        out = with_band(out, fi, grid, opts, runs=run_members(out, fi, grid, opts))
     return out
+
+
+def run_members(pred, fit, grid, options: dict, *, rule=None) -> tuple:
+    """``(members, values, batches)``: the ensemble's members of :func:`~crashlpm.predict.band.with_band`
+    (under ``rule``'s choice of members, a :class:`~crashlpm.predict.band.BandRule`;
+    default all) run on the rows' grid, ``values[i, row, metric]`` (the best fit
+    first)."""
+    from .band import band_members
+
+    members = band_members(fit, rule)
+    grid_points = [(m, v) for m, v in grid]
+    values = np.full((len(members) + 1, len(grid_points), len(METRIC_KEYS)), np.nan)
+    for j, r in enumerate(pred.rows):
+        values[0, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
+    batches = []
+    for i, member in enumerate(members, start=1):
+        p = predict(member, points=grid_points, band=False, **options)
+        batches.append(p.batch)
+        for j, r in enumerate(p.rows):
+            values[i, j] = [r.metrics.get(k, math.nan) for k in METRIC_KEYS]
+    return members, values, tuple(batches)
