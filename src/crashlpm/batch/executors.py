@@ -291,7 +291,7 @@ class _Dask:
                 # it joins, before its first task (its fits then time the fit alone)
                 from .warm import WarmUp
 
-                self.client.register_plugin(WarmUp(warm))
+                self.client.register_plugin(WarmUp(warm, warm_up))
         except BaseException:   # Ctrl-C while the workers warm up: no cluster left behind
             self.close(fast=True)
             raise

@@ -6,23 +6,24 @@ process never imports dask.distributed.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from distributed.diagnostics.plugin import WorkerPlugin
-
-from .executors import warm_up
 
 __all__ = ["WarmUp"]
 
 
 class WarmUp(WorkerPlugin):
-    """:func:`~crashlpm.batch.executors.warm_up` of ``models`` on each worker."""
+    """``warm_up(models)`` on each worker as it joins
+    (:func:`crashlpm.batch.executors.warm_up`, which the executor hands over)."""
 
     name = "crashlpm-warm-up"
 
-    def __init__(self, models: Sequence[dict[str, Any]]) -> None:
+    def __init__(self, models: Sequence[dict[str, Any]],
+                 warm_up: Callable[[Sequence[dict[str, Any]]], Any]) -> None:
         self.models = [dict(m) for m in models]
+        self.warm_up = warm_up
 
     def setup(self, worker=None) -> None:
-        warm_up(self.models)
+        self.warm_up(self.models)
