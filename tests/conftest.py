@@ -33,11 +33,11 @@ def v07292() -> Path:
 def quick_demo_fit(monkeypatch):
     """The demo's calibrations made cheap, the pipeline unchanged: three DE generations
     and no extra ensemble seed (the profile members stay, so the bands are there)."""
-    from crashlpm.calibrate import session
+    from crashlpm.calibrate import front
 
-    real = session.calibrate
+    real = front.calibrate
 
     def quick(*a, **k):
         return real(*a, **dict(k, settings={"max_generations": 3}, ensemble={"seeds": 0}))
 
-    monkeypatch.setattr(session, "calibrate", quick)
+    monkeypatch.setattr(front, "calibrate", quick)

@@ -103,7 +103,7 @@ def _front():
     """crashlpm's calibration front door and the keywords it takes.
 
     The top-level ``crashlpm.calibrate`` may be a thin ``(*args, **kwargs)``
-    wrapper; the keywords are read from ``crashlpm.calibrate.session.calibrate``
+    wrapper; the keywords are read from ``crashlpm.calibrate.front.calibrate``
     (the function it runs) where that exists.
     """
     import crashlpm
@@ -112,7 +112,7 @@ def _front():
     if not callable(front):
         from crashlpm.calibrate.session import fit_test as front
     try:
-        from crashlpm.calibrate.session import calibrate as target
+        from crashlpm.calibrate.front import calibrate as target
     except ImportError:
         target = front
     try:

@@ -64,12 +64,16 @@ def test_the_front_doors_are_plain_functions_with_their_signatures():
 
     import crashlpm.calibrate.fit  # a submodule import leaves them as they are
     from crashlpm.calibrate import calibrate
-    from crashlpm.calibrate.session import calibrate as via_session
+    from crashlpm.calibrate.front import calibrate as via_front
     from crashlpm.predict import predict
 
     assert isinstance(crashlpm.calibrate, types.FunctionType)
     assert isinstance(crashlpm.predict, types.FunctionType)
-    assert crashlpm.calibrate is calibrate is via_session and crashlpm.predict is predict
+    assert crashlpm.calibrate is calibrate is via_front and crashlpm.predict is predict
+    from crashlpm.calibrate import session
+
+    with pytest.warns(FutureWarning, match="removed in crashlpm 0.3"):
+        assert session.calibrate is crashlpm.calibrate  # its former home
     sig = inspect.signature(crashlpm.calibrate)
     assert list(sig.parameters)[:2] == ["test", "model"]
     assert sig.parameters["model"].default == "front-structure"

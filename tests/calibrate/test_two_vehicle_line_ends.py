@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from crashlpm.calibrate.front import calibrate
 from crashlpm.calibrate.multi import _family_settings
-from crashlpm.calibrate.session import calibrate
 from crashlpm.models import get_model
 from crashlpm.signals.integrate import Kinematics
 

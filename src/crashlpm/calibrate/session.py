@@ -14,6 +14,7 @@ so the API and the command line do the same thing.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -25,7 +26,6 @@ from ..signals.integrate import Kinematics
 from ..spelling import spell
 from ..units import G, kmh_to_mps, mps_to_kmh
 from .fit import calibrate_pulses
-from .front import calibrate
 from .request import (
     CalibrationOptions,
     TestReading,
@@ -35,7 +35,7 @@ from .request import (
 )
 from .result import Fit
 
-__all__ = ["calibrate", "calibrate_request", "prepare_fit", "prepare_tests",
+__all__ = ["calibrate_request", "prepare_fit", "prepare_tests",
            "calibrate_prepared", "fit_test"]
 
 
@@ -141,7 +141,24 @@ def fit_test(path, model, **options: Any) -> Fit:
 
     warnings.warn("crashlpm.calibrate.session.fit_test is crashlpm.calibrate; fit_test is "
                   "removed in crashlpm 0.3", FutureWarning, stacklevel=2)
-    return calibrate(path, model, **options)
+    return _front_door()(path, model, **options)
+
+
+def _front_door():
+    """:func:`crashlpm.calibrate`, read from this module's package (which binds it from
+    :mod:`crashlpm.calibrate.front`): the front door calls this module, so this
+    module does not import it back."""
+    return sys.modules[__package__].calibrate
+
+
+def __getattr__(name: str):
+    if name == "calibrate":  # its former home
+        import warnings
+
+        warnings.warn("crashlpm.calibrate.session.calibrate is crashlpm.calibrate; the "
+                      "name here is removed in crashlpm 0.3", FutureWarning, stacklevel=2)
+        return _front_door()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def prepare_fit(test, model, reading: TestReading | None = None, *,

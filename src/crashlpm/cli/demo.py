@@ -42,7 +42,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis import analyze_channel
-    from ..calibrate import session
+    from ..calibrate import front
     from ..calibrate.defaults import DEFAULT_MODEL
     from ..calibrate.result import calibration_tests, calibration_text
     from ..errors import InputError
@@ -60,11 +60,11 @@ def run(args: argparse.Namespace) -> int:
     channels = [analyze_channel(test, c.number) for c in test.channels]
     # the default model by name: the fit defaults of one and of two tests, as `crashlpm
     # fit` gives them; one other seed beside the profile keeps the demo quick
-    fit = session.calibrate(DEMO_PATH, DEFAULT_MODEL, channel=1, seed=args.seed,
+    fit = front.calibrate(DEMO_PATH, DEFAULT_MODEL, channel=1, seed=args.seed,
                             ensemble={"seeds": 1})
     fit_dict = fit.to_dict()
     pred = predict(fit_dict, speeds_kmh=list(DEMO_SPEEDS_KMH))
-    fit2 = session.calibrate([DEMO_PATH, DEMO64_PATH], DEFAULT_MODEL, channel=1,
+    fit2 = front.calibrate([DEMO_PATH, DEMO64_PATH], DEFAULT_MODEL, channel=1,
                              seed=args.seed, ensemble={"seeds": 1})
     pred2 = predict(fit2, speeds_kmh=list(DEMO_SPEEDS_KMH))
     truth = {r["speed_kmh"]: r for r in demo_truth()["rows"]}
