@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.test import ChannelInfo, CrashTest, Vehicle
+from ..metricspec import MK
 from ..signals.channel_class import ChannelClass, classify_channel
 from ..signals.conditioning import ConditionedPulse, condition, remove_bias
 from ..signals.filters import apply_filter, filter_name, parse_filter
@@ -380,9 +381,9 @@ def _class_extra(test: CrashTest, info: ChannelInfo, cls: ChannelClass,
     """Metrics of an occupant channel beyond the pulse metrics: its excursion,
     the largest forward travel relative to the vehicle after contact (both
     integrated from contact at the same impact speed)."""
-    if "excursion_m" not in cls.metrics:
+    if MK.excursion_m not in cls.metrics:
         return {}
-    out: dict[str, Any] = {"excursion_m": None, "excursion_time_s": None,
+    out: dict[str, Any] = {MK.excursion_m: None, MK.excursion_time_s: None,
                            "excursion_reference": None}
     ref = _reference_channel(test, info, reference)
     if ref is None:

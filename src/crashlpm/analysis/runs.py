@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.test import ChannelInfo, CrashTest
+from ..metricspec import MK
 from ..units import kmh_to_mps
 
 __all__ = ["own_speed", "PairMetrics", "pair_metrics", "run_metrics", "barrier_force",
@@ -30,9 +31,9 @@ PLAUSIBLE_MUTUAL_CRUSH_M = 1.6
 #: M1 dv1 / (M2 dv2) outside this range: the records are not one collinear impact
 MOMENTUM_RANGE = (0.8, 1.25)
 #: metric keys that follow each car's own record (the others are the pair's)
-_OWN_KEYS = ("peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g",
-             "asi_class", "peak_accel_time_s", "olc_t1_s", "olc_t2_s", "asi_time_s",
-             "thiv_time_s", "phd_time_s")
+_OWN_KEYS = (MK.peak_accel_g, MK.clip3ms_g, MK.olc_g, MK.asi, MK.thiv_kmh, MK.phd_g,
+             MK.asi_class, MK.peak_accel_time_s, MK.olc_t1_s, MK.olc_t2_s, MK.asi_time_s,
+             MK.thiv_time_s, MK.phd_time_s)
 
 
 def own_speed(test: CrashTest, info: ChannelInfo, speed_kmh: float | None = None) -> float:
@@ -174,14 +175,14 @@ def pair_metrics(t, a1, a2, *, v1: float, v2: float, masses=None,
                  + list(mc.notes))
         if shares is not None:
             u = np.asarray(shares[b], dtype=float)
-            d["crush_share_m"] = (float(np.interp(mc.time_of_max_crush_s, t - t[0], u))
+            d[MK.crush_share_m] = (float(np.interp(mc.time_of_max_crush_s, t - t[0], u))
                                   if math.isfinite(mc.time_of_max_crush_s) else float("nan"))
         out.append(d)
     ratio = None
     warn: list[str] = []
     if masses is not None:
-        p1 = float(masses[0]) * out[0]["delta_v_mps"]
-        p2 = float(masses[1]) * out[1]["delta_v_mps"]
+        p1 = float(masses[0]) * out[0][MK.delta_v_mps]
+        p2 = float(masses[1]) * out[1][MK.delta_v_mps]
         ratio = p1 / p2 if p2 != 0 else float("inf")
         if not (MOMENTUM_RANGE[0] <= ratio <= MOMENTUM_RANGE[1]):
             warn.append(f"momentum: M1 dv1 / (M2 dv2) = {ratio:.3f} (M1 dv1 {p1:.4g}, "
@@ -214,7 +215,7 @@ def register_rule_runner(rule: str, runner) -> None:
 #: how long a two-vehicle run is continued to find where the fronts part, s
 SEPARATION_SEARCH_S = 2.0
 #: keys that depend on where the fronts part
-_PARTING_KEYS = ("rebound_velocity_mps", "delta_v_mps", "restitution")
+_PARTING_KEYS = (MK.rebound_velocity_mps, MK.delta_v_mps, MK.restitution)
 
 
 def _parted(result, pm: PairMetrics) -> list[dict]:
@@ -287,12 +288,12 @@ def run_metrics(result) -> list[dict]:
     if result.model == "body-engine":
         from ..models.bodyengine import BodyEngineModel
 
-        out[0]["engine_strike_time_s"] = BodyEngineModel.engine_strike_time(result)
+        out[0][MK.engine_strike_time_s] = BodyEngineModel.engine_strike_time(result)
         if out[0] and (result.options or {}).get("unloading") == "plastic":
             from ..metrics import permanent_crush
 
             # the body's crush when its front structure leaves the barrier
-            out[0]["permanent_crush_m"] = permanent_crush(result.t, bodies[0].x,
+            out[0][MK.permanent_crush_m] = permanent_crush(result.t, bodies[0].x,
                                                           bodies[0].force)
     return out
 
@@ -321,5 +322,5 @@ def barrier_metrics(barrier: dict) -> dict:
     :func:`barrier_force` object."""
     f = np.asarray(barrier["force_n"], dtype=float)
     i = int(np.argmax(f))
-    return {"peak_barrier_force_n": float(f[i]),
-            "time_of_peak_barrier_force_s": float(barrier["t_s"][i] - barrier["t_s"][0])}
+    return {MK.peak_barrier_force_n: float(f[i]),
+            MK.time_of_peak_barrier_force_s: float(barrier["t_s"][i] - barrier["t_s"][0])}

@@ -35,13 +35,13 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FormatError
-from ..metricspec import METRIC_KEYS
+from ..metricspec import METRIC_KEYS, MK
 
 __all__ = ["Catalog", "STATUSES", "SCHEMA_VERSION", "POINT_COLUMNS"]
 
 SCHEMA_VERSION = 1
 STATUSES = ("running", "done", "failed", "interrupted")
-POINT_COLUMNS = (*METRIC_KEYS, "restitution", "model_crush_m")
+POINT_COLUMNS = (*METRIC_KEYS, MK.restitution, "model_crush_m")
 
 _TASK_COLUMNS = """
     status TEXT NOT NULL CHECK (status IN ('running', 'done', 'failed', 'interrupted')),

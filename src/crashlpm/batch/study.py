@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..metricspec import METRIC_KEYS, METRICS
+from ..metricspec import METRIC_KEYS, METRICS, MK
 
 __all__ = ["study_points", "plot_surface", "METRIC_LABELS"]
 
@@ -25,7 +25,7 @@ __all__ = ["study_points", "plot_surface", "METRIC_LABELS"]
 METRIC_LABELS = {
     **{k: (f"{METRICS[k].label} ({METRICS[k].unit})" if METRICS[k].unit != "-"
            else METRICS[k].label)
-       for k in (*METRIC_KEYS, "restitution")},
+       for k in (*METRIC_KEYS, MK.restitution)},
     "model_crush_m": "largest crush coordinate (m)",
 }
 

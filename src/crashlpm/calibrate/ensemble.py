@@ -75,6 +75,7 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import MK
 from ..units import kmh_to_mps, mps_to_kmh
 from .forms import (
     _DEFAULT_OF,
@@ -382,7 +383,7 @@ def _summary(model, space, case, best_cost, z_best, seed_points, seed) -> dict[s
     speeds = [max(5.0, v - 15.0), v, v + 15.0]
     t = case.ks[0].t
     run = dict(mass_kg=case.test.mass_kg, dt=float(t[1] - t[0]), duration=max(0.2, 3 * float(
-        case.m_test.get("time_of_max_crush_s") or 0.07)), scheme=case.sim.get("scheme", "verlet"))
+        case.m_test.get(MK.time_of_max_crush_s) or 0.07)), scheme=case.sim.get("scheme", "verlet"))
     for k in ("mass2_kg", "speed2_mps"):
         if k in case.sim:
             run[k] = case.sim[k]

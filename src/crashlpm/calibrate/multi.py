@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
+from ..metricspec import MK
 from ..signals.integrate import Kinematics
 from ..units import mps_to_kmh
 from . import defaults as _defaults
@@ -170,7 +171,7 @@ def _case(test: TestPulses, model, window, scheme, extrapolation) -> _Case:
                            test.speed2_mps)
     m_test = (_rec._metrics(ks[0], test.speed_mps, static_crush_m=test.static_crush_m)
               if pair is None else pair.bullet)
-    tm = m_test.get("time_of_max_crush_s")
+    tm = m_test.get(MK.time_of_max_crush_s)
     if pair is not None and not (tm is not None and np.isfinite(tm)) \
             and window == _defaults.DEFAULT_WINDOW:
         window = "contact-end"  # the closing speed never reaches zero in the record
@@ -187,7 +188,7 @@ def _case(test: TestPulses, model, window, scheme, extrapolation) -> _Case:
 
 
 def _crush(case: _Case) -> float:
-    cm = case.m_test.get("max_crush_m")
+    cm = case.m_test.get(MK.max_crush_m)
     return cm if cm is not None and math.isfinite(cm) else float(np.max(case.ks[0].x))
 
 
@@ -254,7 +255,7 @@ def _test_record(model, case: _Case, params: Mapping[str, float], cost: float) -
         "mass_kg": float(case.test.mass_kg), "speed_kmh": mps_to_kmh(case.test.speed_mps),
         "window_s": list(case.win), "metrics_test": case.m_test, "metrics_model": m_model,
         "cost": float(cost),
-        "iso18571": _iso18571(case.ks[0], vk.a, case.m_test.get("time_of_max_crush_s"))
+        "iso18571": _iso18571(case.ks[0], vk.a, case.m_test.get(MK.time_of_max_crush_s))
         if ok else None,
     }
     if prov.get("average") is not None:  # an averaged channel: its spread, per test

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..metricspec import MK
 from .fitfile import STATUS, run_settings, speed_in_mps, status_of
 
 __all__ = ["Fit", "CalibrationResult", "FIT_FORMAT", "load_fit", "STATUS", "speed_in_mps",
@@ -164,7 +165,7 @@ class Fit:
         # test/model of every calibration test (the first's from the top-level keys)
         each = [(mt, mm)] + [(t.get("metrics_test") or {}, t.get("metrics_model") or {})
                              for t in tests[1:]]
-        for key, lab, unit in (("max_crush_m", "Cm", "m"), ("peak_accel_g", "peak", "g")):
+        for key, lab, unit in ((MK.max_crush_m, "Cm", "m"), (MK.peak_accel_g, "peak", "g")):
             cells = []
             for (a, b), t in zip(each, tests):
                 b = b.get(key)
@@ -358,7 +359,7 @@ class Fit:
         scaled by ``sqrt(mass / calibration mass)`` when that is longer."""
         from ..models import DEFAULT_DURATION
 
-        tm = self.metrics_model.get("time_of_max_crush_s")
+        tm = self.metrics_model.get(MK.time_of_max_crush_s)
         if isinstance(tm, (int, float)) and math.isfinite(tm) and tm > 0:
             scale = math.sqrt((mass_kg or self.mass_kg) / self.mass_kg)
             return max(DEFAULT_DURATION, round(3.0 * tm * scale, 3))

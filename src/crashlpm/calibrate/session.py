@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
+from ..metricspec import MK
 from ..signals.integrate import Kinematics
 from ..spelling import spell
 from ..units import G, kmh_to_mps, mps_to_kmh
@@ -200,7 +201,7 @@ def prepare_fit(test, model, reading: TestReading | None = None, *,
         used = [a.channel for a in alone]
         average = {"channels": first.average["channels"], "spread": first.average["spread"],
                    "spread_conditioned": _pulse_spread([a.pulse.kinematics for a in alone]),
-                   "max_crush_m": (per.get("max_crush_m") or {}).get("channels"),
+                   MK.max_crush_m: (per.get(MK.max_crush_m) or {}).get("channels"),
                    "metrics": per}
     else:
         info = pick_channel(test, None if channel is None else str(channel))

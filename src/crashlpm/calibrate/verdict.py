@@ -16,14 +16,14 @@ from typing import Any
 
 from ..metrics.missed import MISS_FLOORS
 from ..metrics.missed import missed_metrics as _missed
-from ..metricspec import FIT_SUMMARY_KEYS, metric
+from ..metricspec import FIT_SUMMARY_KEYS, MK, metric
 
 __all__ = ["MISS_TOLERANCE", "SUMMARY_MISS_KEYS", "missed_metrics"]
 
 #: relative tolerance of a metric: the "good" limit of the fit's quality scale
 MISS_TOLERANCE = 0.10
 #: the metrics a fit's summary holds against the test (and the permanent set)
-SUMMARY_MISS_KEYS = (*FIT_SUMMARY_KEYS, "permanent_crush_m")
+SUMMARY_MISS_KEYS = (*FIT_SUMMARY_KEYS, MK.permanent_crush_m)
 
 
 def missed_metrics(test: Mapping[str, Any], model: Mapping[str, Any] | None, *,

@@ -16,6 +16,7 @@ import csv
 import io
 import json
 
+from ..metricspec import MK
 from .common import check_output, format_table, print_json
 from .help_text import ExamplesFormatter, examples
 
@@ -89,7 +90,7 @@ def flat_rows(table: str, rows: list[dict]) -> tuple[list[str], list[dict]]:
             for row in res.get("rows") or [{}]:
                 d = {k: r.get(k) for k in ("name", "kind", "fit", "status", "error")}
                 for k in ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *METRIC_KEYS,
-                          "restitution", "asi_class", "model_crush_m"):
+                          MK.restitution, MK.asi_class, "model_crush_m"):
                     if k in row:
                         d[k] = row[k]
                 if row:
@@ -127,8 +128,8 @@ def _listing(table: str, rows: list[dict]) -> str:
         for r in rows:
             res = json.loads(r["result_json"]) if r.get("result_json") else {}
             body.append([r["name"], r["status"], r["model"], r["cost"],
-                         (res.get("metrics_test") or {}).get("max_crush_m"),
-                         (res.get("metrics_model") or {}).get("max_crush_m"),
+                         (res.get("metrics_test") or {}).get(MK.max_crush_m),
+                         (res.get("metrics_model") or {}).get(MK.max_crush_m),
                          r["elapsed_s"], r["attempts"], _short(r["error"])])
     elif table == "predictions":
         heads = ["name", "kind", "fit", "status", "rows", "warnings", "time (s)", "error"]
@@ -142,8 +143,8 @@ def _listing(table: str, rows: list[dict]) -> str:
     elif table == "study_points":
         heads = ["study", "idx", "speed (km/h)", "mass (kg)", "Cm (m)", "tm (s)", "peak (g)",
                  "ASI", "diverged"]
-        body = [[r["study"], r["idx"], r["speed_kmh"], r["mass_kg"], r["max_crush_m"],
-                 r["time_of_max_crush_s"], r["peak_accel_g"], r["asi"], bool(r["diverged"])]
+        body = [[r["study"], r["idx"], r["speed_kmh"], r["mass_kg"], r[MK.max_crush_m],
+                 r[MK.time_of_max_crush_s], r[MK.peak_accel_g], r[MK.asi], bool(r["diverged"])]
                 for r in rows]
     else:
         heads = ["run", "started", "status", "workers", "tasks", "skipped", "done", "failed"]
@@ -224,7 +225,7 @@ def _surface(cat, args) -> int:
     if args.surface not in studies:
         raise InputError(f"{args.catalog}: no study {args.surface!r} (studies: "
                          f"{', '.join(sorted(studies)) or 'none'})")
-    metric = args.metric or "max_crush_m"
+    metric = args.metric or MK.max_crush_m
     path, note = write_surface(cat, args.surface, path=args.out, metric=metric)
     if path is None:
         from ..errors import SimulationError

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..metricspec import MK
 from .common import check_output, finite_float, format_table, positive_float, print_json
 from .help_text import ExamplesFormatter, examples
 from .series_out import add_series_options, check_series_options, write_simulation
@@ -22,8 +23,8 @@ from .series_out import add_series_options, check_series_options, write_simulati
 __all__ = ["add_parser", "run"]
 
 #: the rows of the terminal table, each car's keys
-_TABLE_KEYS = ("max_crush_m", "time_of_max_crush_s", "delta_v_mps", "rebound_velocity_mps",
-               "peak_accel_g", "clip3ms_g", "olc_g", "asi", "energy_absorbed_j",
+_TABLE_KEYS = (MK.max_crush_m, MK.time_of_max_crush_s, MK.delta_v_mps, MK.rebound_velocity_mps,
+               MK.peak_accel_g, MK.clip3ms_g, MK.olc_g, MK.asi, MK.energy_absorbed_j,
                "equivalent_barrier_speed_kmh", "crush_share")
 
 

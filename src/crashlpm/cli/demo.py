@@ -21,7 +21,7 @@ import argparse
 import time
 from pathlib import Path
 
-from ..metricspec import METRICS, SWEEP_KEYS
+from ..metricspec import METRICS, MK, SWEEP_KEYS
 from .help_text import ExamplesFormatter, examples
 
 DEMO_SPEEDS_KMH = (40.0, 48.0, 56.0, 64.0, 72.0)
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
           "generating model's own value")
     rows = []
     for r1, r2 in zip(pred.rows, pred2.rows):
-        t = truth.get(r1.speed_kmh, {}).get("max_crush_m")
+        t = truth.get(r1.speed_kmh, {}).get(MK.max_crush_m)
         rows.append([r1.speed_kmh, _with_band(r1), _with_band(r2), t])
     print(format_table(["speed (km/h)", "one test (56 km/h)", "two tests (56, 64 km/h)",
                         "truth"], rows, align="rrrr"))
@@ -123,8 +123,8 @@ def _options_text(options) -> str:
 
 
 def _with_band(row) -> str:
-    c = row.metrics.get("max_crush_m")
-    lo, hi = (row.band or {}).get("max_crush_m", (None, None))
+    c = row.metrics.get(MK.max_crush_m)
+    lo, hi = (row.band or {}).get(MK.max_crush_m, (None, None))
     if c is None or lo is None:
         return "" if c is None else f"{c:.4f}"
     return f"{c:.4f} [{lo:.4f}, {hi:.4f}]"

@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import math
 
-from ..metricspec import FIT_SUMMARY_KEYS, heading
+from ..metricspec import FIT_SUMMARY_KEYS, MK, heading
 from .common import format_table
 
 __all__ = ["print_summary", "SUMMARY_KEYS"]
 
 #: the metrics of the summary's tables, with their headings: the fit summary's of
 #: the metric declarations, and the permanent set against the measured static crush
-SUMMARY_KEYS = tuple((k, heading(k)) for k in (*FIT_SUMMARY_KEYS, "permanent_crush_m"))
+SUMMARY_KEYS = tuple((k, heading(k)) for k in (*FIT_SUMMARY_KEYS, MK.permanent_crush_m))
 
 #: occupant rows of the summary (keys of :func:`crashlpm.metrics.occupant_restraint_metrics`)
 _OCCUPANT_ROWS = (("chest_peak_g", "chest peak (g)"), ("chest_clip3ms_g", "chest 3 ms (g)"),
@@ -74,7 +74,7 @@ def print_summary(result) -> None:
                            [[i + 1, w, w / (2 * math.pi), z] for i, (w, z) in
                             enumerate(zip(modes["natural_frequencies_rad_s"],
                                           modes["damping_ratios"]))], align="rrrr"))
-    if "crush_work_j" in mm:  # a front structure: its table's and its rate law's shares
+    if MK.crush_work_j in mm:  # a front structure: its table's and its rate law's shares
         from ..models.front_energy import crush_work_text
 
         print(crush_work_text(mm))
@@ -148,7 +148,7 @@ def _print_averages(data) -> None:
             continue
         raw, cond = avg.get("spread") or {}, avg.get("spread_conditioned") or {}
         nan = float("nan")
-        cms = ", ".join(f"{c:.4g}" for c in avg.get("max_crush_m") or [])
+        cms = ", ".join(f"{c:.4g}" for c in avg.get(MK.max_crush_m) or [])
         where = f"{t['path']}: " if len(tests) > 1 else ""
         print(f"{where}average of channels {'+'.join(map(str, avg['channels']))}: rms "
               f"difference between them {cond.get('rms_between_g', nan):.4g} g conditioned "

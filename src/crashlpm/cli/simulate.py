@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from ..calibrate.fitfile import load_parameters
 from ..calibrate.fitfile import positive_number as _number
 from ..errors import FormatError, InputError
-from ..metricspec import METRIC_KEYS, METRICS
+from ..metricspec import METRIC_KEYS, METRICS, MK
 from ..units import mps_to_kmh
 from .common import (
     add_model_flags,
@@ -261,8 +261,8 @@ def run(args: argparse.Namespace) -> int:
           f"{res.t.size} samples")
     rows = []
     keys = METRIC_KEYS
-    if any("crush_share_m" in m for m in metrics):   # two-vehicle: each car's part
-        keys += ("crush_share_m",)
+    if any(MK.crush_share_m in m for m in metrics):   # two-vehicle: each car's part
+        keys += (MK.crush_share_m,)
     for k in keys:
         rows.append([_label(k)] + [m.get(k) for m in metrics] + [METRICS[k].unit])
     print(format_table(["metric"] + [b.name for b in res.bodies] + ["unit"], rows,

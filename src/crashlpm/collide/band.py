@@ -44,6 +44,7 @@ import math
 
 import numpy as np
 
+from ..metricspec import MK
 from ..predict.allowance import allowance, calibration_points, form_coefficient
 from ..units import kmh_to_mps
 
@@ -52,7 +53,7 @@ __all__ = ["ensemble_band", "car_allowance", "widen_band", "clip_paths", "envelo
 
 #: the mutual keys that follow from momentum alone (no allowance)
 _EXACT = ("closing_speed_kmh", "common_velocity_mps")
-_TIMES = ("time_of_max_crush_s", "separation_time_s")
+_TIMES = (MK.time_of_max_crush_s, "separation_time_s")
 #: physical domains of the collision's own keys (energies, speeds, forces and times
 #: are >= 0 otherwise)
 _OWN_DOMAINS = {"crush_share": (0.0, 1.0), "common_velocity_mps": (-math.inf, math.inf)}
@@ -94,17 +95,17 @@ def car_allowance(fit, metrics: dict, *, mass_kg: float) -> dict[str, float]:
 
 def _mutual_allowance(half: list[dict], cars: list[dict], mutual: dict) -> dict[str, float]:
     out = {}
-    crush = [h.get("max_crush_m", math.nan) for h in half]
+    crush = [h.get(MK.max_crush_m, math.nan) for h in half]
     if all(math.isfinite(c) for c in crush):
-        out["max_crush_m"] = sum(crush)
+        out[MK.max_crush_m] = sum(crush)
     for key in _TIMES:
-        t = [h.get("time_of_max_crush_s", math.nan) for h in half]
+        t = [h.get(MK.time_of_max_crush_s, math.nan) for h in half]
         t = [x for x in t if math.isfinite(x)]
         if t:
             out[key] = max(t)
     rel = []
     for h, c in zip(half, cars):
-        a, p = h.get("peak_accel_g", math.nan), c.get("peak_accel_g", math.nan)
+        a, p = h.get(MK.peak_accel_g, math.nan), c.get(MK.peak_accel_g, math.nan)
         if math.isfinite(a) and math.isfinite(p) and p > 0:
             rel.append(a / p)
     if rel and math.isfinite(mutual.get("peak_force_n", math.nan)):
@@ -141,9 +142,9 @@ def clip_paths(band: dict, speeds_mps) -> tuple[dict, tuple[str, ...]]:
             continue
         parts = path.split(".")
         key = parts[-1]
-        if parts[0] == "vehicles" and key in ("rebound_velocity_mps", "delta_v_mps"):
+        if parts[0] == "vehicles" and key in (MK.rebound_velocity_mps, MK.delta_v_mps):
             v0 = float(speeds_mps[int(parts[1])])
-            dom = (-vc, v0) if key == "rebound_velocity_mps" else (-2.0 * vc, 0.0)
+            dom = (-vc, v0) if key == MK.rebound_velocity_mps else (-2.0 * vc, 0.0)
             nlo, nhi = max(lo, dom[0]), min(hi, dom[1])
             was = nlo != lo or nhi != hi
         elif key in METRICS:

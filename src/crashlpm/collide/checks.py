@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from ..metricspec import MK
 from ..units import kmh_to_mps
 
 __all__ = ["collision_warnings", "falling_damper"]
@@ -58,7 +59,7 @@ def collision_warnings(fits, vehicles, tested, mutual: dict, *, separated: bool,
     out: list[str] = []
     for i, (fit, car, test) in enumerate(zip(fits, vehicles, tested)):
         who = _name(i, fit)
-        crush = car.metrics["max_crush_m"]
+        crush = car.metrics[MK.max_crush_m]
         if car.envelope == "outside":
             out.append(f"{who}: its front is driven to {crush:.3f} m, "
                        f"{100 * (crush - test.crush_m):.1f} cm past the largest crush its "

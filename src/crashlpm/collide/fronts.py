@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from ..calibrate.rules import DEFAULT_EXTRAPOLATION, engine_setup
 from ..errors import InputError
+from ..metricspec import MK
 from ..models.collision import FRONT_MODELS, Front, front_of
 from ..units import kmh_to_mps
 
@@ -89,8 +90,8 @@ def tested_front(fit) -> TestedFront:
         rows.append((fit.speed_kmh, fit.mass_kg, fit.metrics_test, fit.metrics_model))
     crush = []
     for _, _, mt, mm in rows:
-        c = mt.get("max_crush_m")
-        c = c if _finite(c) else mm.get("max_crush_m")
+        c = mt.get(MK.max_crush_m)
+        c = c if _finite(c) else mm.get(MK.max_crush_m)
         if _finite(c):
             crush.append(float(c))
     speeds = tuple(float(r[0]) for r in rows)

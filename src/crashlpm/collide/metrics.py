@@ -38,19 +38,20 @@ import numpy as np
 
 from ..metrics import pulse_metrics
 from ..metrics.kinematics import mutual_crush
+from ..metricspec import MK
 from ..units import G, mps_to_kmh
 
 __all__ = ["pair_result", "ACCEL_KEYS", "OWN_KEYS", "MUTUAL_KEYS"]
 
 #: each car's acceleration metrics (pulse_metrics' keys)
-ACCEL_KEYS = ("peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g")
+ACCEL_KEYS = (MK.peak_accel_g, MK.clip3ms_g, MK.olc_g, MK.asi, MK.thiv_kmh, MK.phd_g)
 #: each car's further keys
-OWN_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-            *ACCEL_KEYS, "permanent_crush_m", "energy_absorbed_j", "energy_peak_j",
+OWN_KEYS = (MK.max_crush_m, MK.time_of_max_crush_s, MK.rebound_velocity_mps, MK.delta_v_mps,
+            *ACCEL_KEYS, MK.permanent_crush_m, MK.energy_absorbed_j, "energy_peak_j",
             "equivalent_barrier_speed_kmh", "crush_share")
 #: the mutual keys
-MUTUAL_KEYS = ("max_crush_m", "time_of_max_crush_s", "closing_speed_kmh", "separation_time_s",
-               "common_velocity_mps", "restitution", "peak_force_n")
+MUTUAL_KEYS = (MK.max_crush_m, MK.time_of_max_crush_s, "closing_speed_kmh", "separation_time_s",
+               "common_velocity_mps", MK.restitution, "peak_force_n")
 
 
 def _nan() -> float:
@@ -86,13 +87,13 @@ def pair_result(batch, j: int, *, accel: bool = True, energy=None
     js = int(after[0]) if separated else t.size - 1
     energy = (batch.energy_absorbed() if energy is None else energy)[:, j]
     mutual = {
-        "max_crush_m": mc.max_crush_m,
-        "time_of_max_crush_s": tm,
+        MK.max_crush_m: mc.max_crush_m,
+        MK.time_of_max_crush_s: tm,
         "closing_speed_kmh": mps_to_kmh(vc),
         "separation_time_s": float(t[js]) if separated else _nan(),
         "common_velocity_mps": (float(np.interp(tm, t, (m[0] * w[0] - m[1] * w[1]) / m.sum()))
                                 if math.isfinite(tm) else _nan()),
-        "restitution": float(-(w[0, js] + w[1, js]) / vc) if separated else _nan(),
+        MK.restitution: float(-(w[0, js] + w[1, js]) / vc) if separated else _nan(),
         "peak_force_n": float(f.max()),
     }
     cars = []
@@ -102,7 +103,7 @@ def pair_result(batch, j: int, *, accel: bool = True, energy=None
             pm = pulse_metrics(t, batch.a[i, j], v0=vc).to_dict()
             d.update({k: pm[k] for k in ACCEL_KEYS})
         else:
-            d["peak_accel_g"] = float(np.abs(batch.a[i, j]).max() / G)
+            d[MK.peak_accel_g] = float(np.abs(batch.a[i, j]).max() / G)
         k_max = int(np.argmax(u[i]))
         peak = float(energy[i].max())
         d.update(

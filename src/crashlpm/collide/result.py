@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import MK
+
 __all__ = ["Collision", "CollisionVehicle"]
 
 
@@ -150,7 +152,7 @@ class Collision:
 
     def __repr__(self) -> str:
         a, b = self.vehicles
-        cm = self.metrics.get("max_crush_m", math.nan)
+        cm = self.metrics.get(MK.max_crush_m, math.nan)
         return (f"Collision({a.model} {a.mass_kg:g} kg at {a.speed_kmh:g} km/h vs {b.model} "
                 f"{b.mass_kg:g} kg at {b.speed_kmh:g} km/h: mutual crush {cm:.3f} m, "
                 f"dV {a.metrics.get('delta_v_mps', math.nan):.2f} / "

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..calibrate.result import Fit, load_fit
 from ..errors import InputError
+from ..metricspec import MK
 from ..models.collision import Front, run_collision
 from ..models.results import BodyResponse, SimulationResult
 from ..units import kmh_to_mps
@@ -135,7 +136,7 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
     tested = (tested_front(fa), tested_front(fb))
     vehicles = []
     for i, (fit, m, v) in enumerate(((fa, ma, va), (fb, mb, vb))):
-        crush = cars[i]["max_crush_m"]
+        crush = cars[i][MK.max_crush_m]
         tc = tested[i].crush_m
         outside = math.isfinite(tc) and math.isfinite(crush) and crush > tc * (1 + 1e-9)
         vehicles.append(CollisionVehicle(
@@ -147,7 +148,7 @@ def collide(fit_a, fit_b, *, speed_kmh: float, speed2_kmh: float, mass_kg: float
     widths: dict[str, float] = {}
     if band:
         wide, widths = widen_band(ens, (fa, fb), cars, mutual, (ma, mb))
-        terms = [envelope_of(f, car, t.crush_m) if math.isfinite(car.metrics["max_crush_m"])
+        terms = [envelope_of(f, car, t.crush_m) if math.isfinite(car.metrics[MK.max_crush_m])
                  else None for f, car, t in zip((fa, fb), vehicles, tested)]
         band_out, clipped = clip_paths(with_envelope(wide, terms), speeds)
     else:
@@ -175,4 +176,4 @@ def _simulation(batch, fits, mutual: dict, dt: float) -> SimulationResult:
                             options={"a": fits[0].model, "b": fits[1].model}, t=batch.t,
                             bodies=bodies, scheme="verlet", dt_s=dt, extrapolation="linear-floor",
                             diverged=not finite, nonfinite=not finite, unphysical=False,
-                            max_crush_m=float(mutual["max_crush_m"]))
+                            max_crush_m=float(mutual[MK.max_crush_m]))

@@ -13,12 +13,12 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from ..metricspec import METRIC_KEYS, METRICS
+from ..metricspec import METRIC_KEYS, METRICS, MK
 
 __all__ = ["MetricMiss", "missed_metrics", "MISS_FLOORS", "DEFAULT_MISS_KEYS"]
 
 #: metrics compared by default: the spec's pulse metrics and the permanent crush
-DEFAULT_MISS_KEYS = (*METRIC_KEYS, "permanent_crush_m")
+DEFAULT_MISS_KEYS = (*METRIC_KEYS, MK.permanent_crush_m)
 
 #: the smallest difference that counts, by unit: a relative tolerance of a value
 #: near zero (a rebound of 0.1 m/s, a PHD of 0.5 g) would count noise as a miss

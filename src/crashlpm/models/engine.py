@@ -28,6 +28,7 @@ import numpy as np
 
 from .._compile_notice import install as _install_compile_notice
 from ..errors import InputError, ParameterError
+from ..metricspec import MK
 from .checks import DEFAULT_DT, _check_limit, _check_step_mode, _per_set, scheme_code, time_grid
 from .results import BatchResult, ObjectiveTerms
 from .runspec import RunSpec
@@ -94,7 +95,7 @@ def run_flags(last, terms, track, crush_limit_m: float, energy_ratio) -> dict:
     diverged = nonfinite | (xmax > crush_limit_m) | gained
     unphysical = track[1] < 0
     return {"diverged": diverged, "nonfinite": nonfinite, "unphysical": unphysical,
-            "max_crush_m": xmax}
+            MK.max_crush_m: xmax}
 
 
 def limit_of(model: Any, prep: Prepared, dt: float, scheme: str, run, crush_limit_m: float,

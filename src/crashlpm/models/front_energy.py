@@ -110,8 +110,8 @@ def crush_work_of(model, params, *, mass_kg: float, speed_mps: float) -> CrushWo
 def crush_work_text(work: CrushWork | dict) -> str:
     """One line for a fit's summary: the crush work and its split."""
     w = work.to_dict() if isinstance(work, CrushWork) else dict(work)
-    total = w["crush_work_j"]
-    share = w["rate_work_share"]
+    total = w[MK.crush_work_j]
+    share = w[MK.rate_work_share]
     return (f"crush work to Cm {total / 1e3:.0f} kJ: force table "
             f"{w['table_crush_work_j'] / 1e3:.0f} kJ ({100 * (1 - share):.0f} %), rate law "
             f"{w['rate_crush_work_j'] / 1e3:.0f} kJ ({100 * share:.0f} %; factor "

@@ -56,6 +56,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError, ParameterError
+from ..metricspec import MK
 from .base import Model
 from .elements import Element
 from .engine import Prepared
@@ -259,5 +260,5 @@ class OccupantModel(Model):
     def _responses(self, prep, out, t):
         x, v, a, f = chain_responses(out)
         excursion = x[:, 1] - x[:, 0]
-        extra = {"excursion_m": np.stack([np.full_like(excursion, np.nan), excursion], axis=1)}
+        extra = {MK.excursion_m: np.stack([np.full_like(excursion, np.nan), excursion], axis=1)}
         return x, v, a, f, extra

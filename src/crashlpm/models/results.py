@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import MK
+
 __all__ = ["BodyResponse", "SimulationResult", "BatchResult", "ObjectiveTerms"]
 
 
@@ -163,7 +165,7 @@ class SimulationResult:
             "dt_s": self.dt_s,
             "extrapolation": self.extrapolation,
             "flags": self.flags,
-            "max_crush_m": self.max_crush_m,
+            MK.max_crush_m: self.max_crush_m,
             "notes": list(self.notes),
             "series": self.series(),
         }
@@ -286,4 +288,4 @@ class ObjectiveTerms:
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in (
             "sae_a", "sse_x", "sse_v", "sse_a", "weight_sum", "diverged", "nonfinite",
-            "unphysical", "max_crush_m", "scheme", "unstable", "permanent_set_m")}
+            "unphysical", MK.max_crush_m, "scheme", "unstable", "permanent_set_m")}

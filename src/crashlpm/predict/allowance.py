@@ -55,6 +55,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..metricspec import MK
+
 __all__ = ["FORM_COEFFICIENT", "FORM_COEFFICIENTS", "TEST_ACCURACY", "CalibrationPoint",
            "form_coefficient", "calibration_points", "crush_distance", "allowance", "widen"]
 
@@ -101,7 +103,7 @@ def _finite(x: Any) -> bool:
 
 
 def _point(speed_kmh, mass_kg, m_test: Mapping, m_model: Mapping) -> CalibrationPoint | None:
-    cm = m_model.get("max_crush_m")
+    cm = m_model.get(MK.max_crush_m)
     if not (_finite(cm) and cm > 0):
         return None
     keys = [k for k, v in m_test.items() if _finite(v) and _finite(m_model.get(k))]
@@ -164,7 +166,7 @@ def allowance(metrics: Mapping[str, float], points: Sequence[CalibrationPoint], 
     """
     if not (_finite(coefficient) and coefficient >= 0):
         raise ValueError(f"coefficient must be a finite number >= 0, got {coefficient!r}")
-    d = crush_distance(metrics.get("max_crush_m", math.nan), points, speed_kmh=speed_kmh,
+    d = crush_distance(metrics.get(MK.max_crush_m, math.nan), points, speed_kmh=speed_kmh,
                        mass_kg=mass_kg)
     out = {}
     for key, value in metrics.items():

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..metricspec import METRICS, clip_band
+from ..metricspec import METRICS, MK, clip_band
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
 
@@ -86,7 +86,7 @@ class BandRule:
     cost_ratio: float | None = None
 
 
-def band_width(row, key: str = "max_crush_m") -> float:
+def band_width(row, key: str = MK.max_crush_m) -> float:
     """``high - low`` of a row's band of ``key`` (NaN without one)."""
     if row.band is None or key not in row.band:
         return math.nan
@@ -161,7 +161,7 @@ def _envelope_band(row, model_name: str, softening: float | None = None
                                         time_high_s=e.high(softening)[1])
                  for k, e in terms.items()}
     out: dict[str, tuple[float, float]] = {}
-    cm = row.metrics.get("max_crush_m", math.nan)
+    cm = row.metrics.get(MK.max_crush_m, math.nan)
     fronts = [e for e in terms.values() if e.outside]
     if not fronts or not math.isfinite(cm):
         return out
@@ -173,13 +173,13 @@ def _envelope_band(row, model_name: str, softening: float | None = None
         if main is None or not main.outside:
             return out
         lo, hi = cm + main.crush_low_m - main.crush_m, cm + main.crush_high_m - main.crush_m
-    out["max_crush_m"] = (lo, hi)
+    out[MK.max_crush_m] = (lo, hi)
     main = terms.get("front") or fronts[0]
     if math.isfinite(main.time_low_s) and math.isfinite(main.time_high_s):
-        out["time_of_max_crush_s"] = (main.time_low_s, main.time_high_s)
-    peak = row.metrics.get("peak_accel_g", math.nan)
+        out[MK.time_of_max_crush_s] = (main.time_low_s, main.time_high_s)
+    peak = row.metrics.get(MK.peak_accel_g, math.nan)
     if math.isfinite(main.peak_high_g) and math.isfinite(peak):
-        out["peak_accel_g"] = (peak, max(peak, main.peak_high_g))
+        out[MK.peak_accel_g] = (peak, max(peak, main.peak_high_g))
     return out
 
 
@@ -253,7 +253,7 @@ def with_band(pred, fit, grid, options: dict, *, runs: tuple,
         one_mass = len({r.mass_kg for r in rows}) == 1
         labels = ", ".join(f"{r.speed_kmh:g}" if one_mass else r.label for r, _ in wide)
         worst = max(w for _, w in wide)
-        form = max(2.0 * ((r.band_allowance or {}).get("max_crush_m") or 0.0) for r, _ in wide)
+        form = max(2.0 * ((r.band_allowance or {}).get(MK.max_crush_m) or 0.0) for r, _ in wide)
         outside = any(r.envelope == "outside" for r, _ in wide)
         tests = len(fit.data.get("tests") or [None])
         again = ("a second test at another speed would narrow it" if tests < 2 else

@@ -56,6 +56,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..metricspec import MK
+
 __all__ = ["FRONT", "SOFTENING", "EDGE_SPAN", "EnvelopeTerm", "front_crush", "tested_crush",
            "envelope_term", "envelope_findings"]
 
@@ -158,7 +160,7 @@ def tested_crush(fit) -> dict[str, float]:
             for name, x in front_crush(model, res, fi.parameters).items():
                 if math.isfinite(x) and not (x <= out.get(name, -math.inf)):
                     out[name] = x
-        cm = m_test.get("max_crush_m")
+        cm = m_test.get(MK.max_crush_m)
         if model.name != "two-vehicle" and isinstance(cm, (int, float)) and math.isfinite(cm) \
                 and not (cm <= out.get(FRONT, -math.inf)):
             out[FRONT] = float(cm)

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..calibrate.rules import LineEnd, piecewise_elements
 from ..families import FAMILIES
+from ..metricspec import MK
 from ..units import mps_to_kmh
 
 __all__ = ["Finding", "element_motion", "range_warnings", "line_warnings", "clamp_warnings",
@@ -255,7 +256,7 @@ def plausibility_warnings(metrics: dict, closing_speed_mps: float,
     vc = abs(float(closing_speed_mps))
     if not (vc > 0 and math.isfinite(vc)):
         return out
-    rebound = metrics.get("rebound_velocity_mps")
+    rebound = metrics.get(MK.rebound_velocity_mps)
     if rebound is not None and math.isfinite(rebound) and abs(rebound) > vc * (1 + 1e-6):
         out.append(Finding(
             "plausibility:rebound",
@@ -263,7 +264,7 @@ def plausibility_warnings(metrics: dict, closing_speed_mps: float,
             f"{_fmt(vc)} m/s",
             "implausible: rebound faster than the closing speed (up to {top} m/s)",
             abs(float(rebound))))
-    e = metrics.get("restitution")
+    e = metrics.get(MK.restitution)
     if e is not None and math.isfinite(e) and e > 1.0 + 1e-6:
         out.append(Finding("plausibility:restitution",
                            f"implausible: coefficient of restitution {_fmt(e)} > 1",

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..metricspec import METRIC_KEYS, MODEL_METRIC_KEYS
+from ..metricspec import METRIC_KEYS, MK, MODEL_METRIC_KEYS
 
 __all__ = ["Prediction", "PredictionRow", "METRIC_KEYS"]
 
@@ -113,8 +113,8 @@ class PredictionRow:
         out.update({k: self.metrics.get(k, math.nan) for k in METRIC_KEYS})
         # model-specific keys where the model has them (barrier force, engine, shares)
         out.update({k: self.metrics[k] for k in _MODEL_KEYS if k in self.metrics})
-        out["restitution"] = self.metrics.get("restitution", math.nan)
-        out["asi_class"] = self.asi_class
+        out[MK.restitution] = self.metrics.get(MK.restitution, math.nan)
+        out[MK.asi_class] = self.asi_class
         out["model_crush_m"] = self.model_crush_m
         out["model_crush_time_s"] = self.model_crush_time_s
         out["calibration_point"] = self.calibration_point

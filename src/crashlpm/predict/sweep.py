@@ -17,6 +17,7 @@ import numpy as np
 from ..calibrate.result import calibration_tests, load_fit
 from ..calibrate.rules import DEFAULT_EXTRAPOLATION, check_rule, engine_setup, line_ends
 from ..errors import FormatError, InputError
+from ..metricspec import MK
 from ..units import kmh_to_mps, mps_to_kmh
 from .envelope import envelope_findings, envelope_term, tested_crush
 from .guards import (
@@ -107,7 +108,7 @@ def _run_checks(run: _Run, res, closing_mps: float = math.nan):
     clamped = _same("guard:clamped", f"guard: stiffness or damping fell below zero and was "
                     f"clamped at zero (unphysical, rule {rule})")
     if res.diverged or res.nonfinite:
-        metrics = {k: math.nan for k in (*METRIC_KEYS, "restitution")}
+        metrics = {k: math.nan for k in (*METRIC_KEYS, MK.restitution)}
         if getattr(res, "unstable", False):
             warn.append(Finding("guard:unstable", f"guard: {res.notes[0]}; metrics are null "
                                 "(use a smaller time step)", "guard: the step was beyond the "
@@ -284,9 +285,9 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
                  "implausible": any(f.kind.startswith("plausibility:") for f in more)}
         row = PredictionRow(
             speed_kmh=v, mass_kg=m, speed2_kmh=v2, mass2_kg=m2,
-            metrics={k: metrics.get(k, math.nan) for k in (*METRIC_KEYS, "restitution")}
+            metrics={k: metrics.get(k, math.nan) for k in (*METRIC_KEYS, MK.restitution)}
             | {k: v for k, v in metrics.items() if k in _MODEL_KEYS},
-            asi_class=metrics.get("asi_class"), model_crush_m=float(batch.max_crush_m[j]),
+            asi_class=metrics.get(MK.asi_class), model_crush_m=float(batch.max_crush_m[j]),
             model_crush_time_s=t_max, flags=flags, extrapolated=tuple(extrap),
             warnings=tuple(f.text for f in warn), metrics2=metrics2,
             envelope="outside" if outside_env else "inside", envelope_terms=terms or None,

@@ -11,7 +11,7 @@ import io
 import math
 from typing import Any
 
-from ..metricspec import METRIC_KEYS, METRICS, SWEEP_KEYS, heading
+from ..metricspec import METRIC_KEYS, METRICS, MK, SWEEP_KEYS, heading
 
 __all__ = ["TABLE_COLUMNS", "CSV_COLUMNS", "BAND_COLUMNS", "parse_list", "table_rows", "csv_text", "row_marks",
            "table_legend"]
@@ -21,22 +21,22 @@ TABLE_COLUMNS = (
     ("speed_kmh", "speed (km/h)"),
     ("mass_kg", "mass (kg)"),
     *((k, heading(k)) for k in SWEEP_KEYS[:3]),
-    ("asi_class", "class"),
+    (MK.asi_class, "class"),
     *((k, heading(k)) for k in SWEEP_KEYS[3:]),
 )
 
 #: metrics whose band (low-high over the fit's ensemble) the table and the CSV show
 BAND_COLUMNS = tuple((k, f"{METRICS[k].symbol} band" + (f" ({METRICS[k].unit})"
                                                          if METRICS[k].unit != "-" else ""), d)
-                     for k, d in (("max_crush_m", 4), ("time_of_max_crush_s", 4), ("asi", 3)))
+                     for k, d in ((MK.max_crush_m, 4), (MK.time_of_max_crush_s, 4), (MK.asi, 3)))
 
 _METRICS = METRIC_KEYS
 _FLAGS = ("diverged", "nonfinite", "unphysical", "outside_range", "extrapolated",
           "implausible")
 
 #: columns of the CSV file (``mass2_kg``/``speed2_kmh`` only for two-body models)
-CSV_COLUMNS = ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *_METRICS, "restitution",
-               "asi_class", "model_crush_m", "model_crush_time_s", "calibration_point", *_FLAGS,
+CSV_COLUMNS = ("speed_kmh", "mass_kg", "mass2_kg", "speed2_kmh", *_METRICS, MK.restitution,
+               MK.asi_class, "model_crush_m", "model_crush_time_s", "calibration_point", *_FLAGS,
                "extrapolated_ends", "envelope", "warnings")
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..metricspec import MK
 from ..units import G, mps_to_kmh
 from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
@@ -197,7 +198,7 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
     plt = _plt()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11.5, 3.8))
     # the axis holds every value and its band's top
-    asi_all = np.concatenate([np.asarray(c["asi"], float) for c in curves]
+    asi_all = np.concatenate([np.asarray(c[MK.asi], float) for c in curves]
                              + [np.asarray(c["asi_band"][1], float) for c in curves
                                 if c.get("asi_band") is not None]) if curves else []
     fin = np.isfinite(asi_all)
@@ -218,7 +219,7 @@ def sweep_figure(curves, *, calibrated_mps=None, calibrated_range_mps=None):
         sp = mps_to_kmh(np.asarray(c["speed_mps"], float))
         ex = np.asarray(c.get("excluded", np.zeros(sp.size, bool)), bool)
         out = np.asarray(c.get("outside", np.zeros(sp.size, bool)), bool) & ~ex
-        for ax, key in ((a1, "cm"), (a2, "asi")):
+        for ax, key in ((a1, "cm"), (a2, MK.asi)):
             y = np.asarray(c[key], float)
             ok = ~ex
             ax.plot(sp[ok], y[ok], "o-", lw=1.5, color=c["colour"], label=c["label"],

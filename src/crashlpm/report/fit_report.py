@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
+from ..metricspec import MK
 from . import figures as F
 from .characteristics import characteristics_figure, front_characteristics_figure
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
@@ -277,7 +278,7 @@ def phd_note(d: FitData) -> str:
     after that time it has nothing left to average. '' when the model's PHD is
     not far below the test's."""
     mt, mm = d.fit.get("metrics_test") or {}, d.fit.get("metrics_model") or {}
-    pt, pm, tt = mt.get("phd_g"), mm.get("phd_g"), mm.get("thiv_time_s")
+    pt, pm, tt = mt.get(MK.phd_g), mm.get(MK.phd_g), mm.get(MK.thiv_time_s)
     if not all(isinstance(v, (int, float)) for v in (pt, pm)) or not pt > 0 \
             or pm > 0.25 * pt:
         return ""

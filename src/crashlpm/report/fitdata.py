@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import MK
 from ..units import kmh_to_mps
 from .style import excluded_reason
 
@@ -48,9 +49,9 @@ class FitData:
         out = {
             "label": label, "colour": colour,
             "speed_mps": np.array([r["speed_kmh"] for r in rows], float) / 3.6,
-            "cm": np.array([np.nan if r.get("max_crush_m") is None else r["max_crush_m"]
+            "cm": np.array([np.nan if r.get(MK.max_crush_m) is None else r[MK.max_crush_m]
                             for r in rows], float),
-            "asi": np.array([np.nan if r.get("asi") is None else r["asi"] for r in rows],
+            MK.asi: np.array([np.nan if r.get(MK.asi) is None else r[MK.asi] for r in rows],
                             float),
             "excluded": np.array([bool(excluded_reason(r)) for r in rows], bool),
             # beyond the largest crush any calibration test reached
@@ -59,8 +60,8 @@ class FitData:
         if excluded_colour is not None:
             out["excluded_colour"] = excluded_colour
         if bands:
-            out["cm_band"] = _band_arrays(rows, "max_crush_m")
-            out["asi_band"] = _band_arrays(rows, "asi")
+            out["cm_band"] = _band_arrays(rows, MK.max_crush_m)
+            out["asi_band"] = _band_arrays(rows, MK.asi)
         return out
 
     @property
@@ -251,7 +252,7 @@ def prepare_fit_data(fit, *, speeds_kmh: Sequence[float] | None = None,
 
 
 def _static_crush(fit: Mapping[str, Any]) -> float | None:
-    v = (fit.get("metrics_test") or {}).get("permanent_crush_m")
+    v = (fit.get("metrics_test") or {}).get(MK.permanent_crush_m)
     return float(v) if isinstance(v, (int, float)) and np.isfinite(v) and v > 0 else None
 
 
@@ -279,7 +280,7 @@ def front_characteristics(model, params, max_crush_m: float, v0_mps: float, rule
     xu = np.linspace(xp, xm, 200)
     vs = np.linspace(0.0, 1.3 * v0_mps, 300)
     return {"x": xs, "force": fs, "rates": rates, "unload": (xu, model.unloading_force(
-        params, xu, xm)), "max_crush_m": xm, "permanent_m": xp,
+        params, xu, xm)), MK.max_crush_m: xm, "permanent_m": xp,
         "static_crush_m": static_crush_m, "v": vs,
         "factor": np.asarray(model.rate_factor(params, vs), float),
         "viscous": c * vs if c > 0 else None,

@@ -39,6 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from ..metricspec import MK
+
 __all__ = ["LoadCellComparison", "LoadCellSection", "compare_load_cells", "load_cell_figure",
            "load_cell_section", "crush_work_html", "front_structure_section"]
 
@@ -255,7 +257,7 @@ def crush_work_html(fit) -> str:
         spec = METRICS[key]
         value = d[key]
         text = (f"{value / 1e3:.1f} kJ" if spec.unit == "J"
-                else f"{100 * value:.0f} %" if key == "rate_work_share" else f"{value:.3f}")
+                else f"{100 * value:.0f} %" if key == MK.rate_work_share else f"{value:.3f}")
         rows.append(f"<tr><td class=l>{html.escape(spec.name)}</td><td>{text}</td></tr>")
     return ("<h2 id=crush-work>Crush work of the front structure</h2>"
             "<p>The work of the barrier force from contact to the largest crush at the "

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..metricspec import METRICS as METRIC_SPECS
-from ..metricspec import SWEEP_KEYS
+from ..metricspec import MK, SWEEP_KEYS
 from .style import asi_class_label, excluded_reason, si_text
 
 __all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS", "plain",
@@ -19,9 +19,9 @@ __all__ = ["num", "metrics_table", "sweep_table", "parameters_table", "METRICS",
 
 #: the metrics table's quantities, in the order of the command line's ``metrics``, and
 #: the permanent crush (the test's: the measured static crush)
-_TABLE_KEYS = ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-               "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "thiv_kmh", "phd_g",
-               "permanent_crush_m")
+_TABLE_KEYS = (MK.max_crush_m, MK.time_of_max_crush_s, MK.rebound_velocity_mps, MK.delta_v_mps,
+               MK.restitution, MK.peak_accel_g, MK.clip3ms_g, MK.olc_g, MK.asi, MK.thiv_kmh, MK.phd_g,
+               MK.permanent_crush_m)
 
 
 def metric_label(key: str) -> str:
@@ -163,7 +163,7 @@ def average_text(avg: dict) -> str:
             ("max_abs_diff_g", "largest from the mean")) if isinstance(sp.get(k), (int, float))]
         if parts:
             out.append(f"{what}: " + ", ".join(parts))
-    cm = avg.get("max_crush_m")
+    cm = avg.get(MK.max_crush_m)
     if cm:
         out.append("Cm of each " + ", ".join(f"{float(c):.4g}" for c in cm) + " m")
     return "; ".join(out)
