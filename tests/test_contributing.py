@@ -68,29 +68,24 @@ FAMILY = families.Family(NAME, f"{__name__}:make", ("contact",), f"{__name__}:re
 
 
 def _tables() -> dict[str, dict]:
-    """The registry's tables a family is registered in."""
-    return {"FAMILIES": families.FAMILIES, "MODELS": registry.MODELS,
-            "MODEL_OPTIONS": registry.MODEL_OPTIONS}
+    """What the registry knows of each family, as plain dicts."""
+    return {"FAMILIES": dict(families.FAMILIES), "MODELS": dict(registry.MODELS),
+            "MODEL_OPTIONS": dict(registry.MODEL_OPTIONS)}
 
 
 @pytest.fixture(scope="module")
 def registered():
-    """The one registration: the family's declaration in the registry, and out again.
-
-    ``crashlpm.families`` offers no registration call: a family is an entry of
-    ``FAMILIES``, from which the registry builds ``MODELS`` and ``MODEL_OPTIONS``
-    when it is imported, so a family declared after that goes into all three."""
-    before = {k: dict(v) for k, v in _tables().items()}
+    """The one registration (``crashlpm.families.register``), and out again: the
+    registry's tables read the families, so the family is in each of them."""
+    before = _tables()
     assert NAME not in families.FAMILIES
-    families.FAMILIES[NAME] = FAMILY
-    registry.MODELS[NAME] = FAMILY.load("make")
-    registry.MODEL_OPTIONS[NAME] = FAMILY.options
+    families.register(FAMILY)
     try:
+        assert NAME in registry.MODELS and registry.MODEL_OPTIONS[NAME] == ("contact",)
         yield FAMILY
     finally:
-        for key, table in _tables().items():
-            table.pop(NAME, None)
-            assert table == before[key], key
+        families.unregister(NAME)
+        assert _tables() == before
 
 
 def _cm_closed_form(k: float, c: float, m: float, v0: float) -> float:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 
-__all__ = ["Family", "FAMILIES", "family_names", "model_help"]
+__all__ = ["Family", "FAMILIES", "register", "unregister", "family_names", "model_help"]
 
 _SHAPING = ("variant", "unloading", "breakpoints", "segments", "rate")
 
@@ -97,6 +97,29 @@ FAMILIES: dict[str, Family] = {f.name: f for f in (
            ("variant", "breakpoints", "engine_fraction", "contact", "unloading"),
            f"{_R}:read_body_engine", "body-engine (body and engine block; --channel2 the engine)"),
 )}
+
+
+def register(family: Family) -> Family:
+    """Make ``family`` one of crashlpm's model families: the one registration a new
+    family needs besides its own files (``get_model``, the fit, the fit file,
+    ``predict`` and the help all read :data:`FAMILIES`). Returns the family.
+
+    Raises
+    ------
+    ValueError
+        for a name that is a family already.
+    """
+    if not isinstance(family, Family):
+        raise TypeError(f"register takes a Family, got {type(family).__name__}")
+    if family.name in FAMILIES:
+        raise ValueError(f"model family {family.name!r} is registered already")
+    FAMILIES[family.name] = family
+    return family
+
+
+def unregister(name: str) -> Family:
+    """Take a registered family out again (a test's own family); the family taken."""
+    return FAMILIES.pop(name)
 
 
 def family_names() -> tuple[str, ...]:

@@ -128,11 +128,28 @@ def family_of(model: Model | str) -> Family:
     return FAMILIES[name]
 
 
+class _FamilyTable(Mapping):
+    """A read-only view of :data:`~crashlpm.families.FAMILIES`: one value of each
+    family, read when asked, so that a family registered later is in it too."""
+
+    def __init__(self, value: Callable[[Family], Any]) -> None:
+        self._value = value
+
+    def __getitem__(self, name: str):
+        return self._value(FAMILIES[name])
+
+    def __iter__(self):
+        return iter(FAMILIES)
+
+    def __len__(self) -> int:
+        return len(FAMILIES)
+
+
 #: name -> factory(**options)
-MODELS: dict[str, Callable[..., Model]] = {n: f.load("make") for n, f in FAMILIES.items()}
+MODELS: Mapping[str, Callable[..., Model]] = _FamilyTable(lambda f: f.load("make"))
 
 #: name -> accepted options (keyword-only, unknown ones are an error)
-MODEL_OPTIONS: dict[str, tuple[str, ...]] = {n: f.options for n, f in FAMILIES.items()}
+MODEL_OPTIONS: Mapping[str, tuple[str, ...]] = _FamilyTable(lambda f: f.options)
 
 
 def get_model(name: str, **options: Any) -> Model:
