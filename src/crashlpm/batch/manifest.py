@@ -168,113 +168,160 @@ def parse_manifest(text: str, *, path) -> Manifest:
         not exist (with the line where it can be found).
     """
     path = Path(path)
+    doc = _load_toml(text, path)
+    ck = _Checker(text, path)
+    defaults, fits, studies = _tables(doc, ck)
+    dflt = _defaults(defaults, ck)
+    tasks: list[Task] = []
+    fit_cfg: dict[str, dict] = {}
+    for i, entry in enumerate(fits):
+        task = _fit_task(entry, i, dflt, fit_cfg, ck)
+        fit_cfg[task.name] = task.config
+        tasks.append(task)
+    tasks.extend(_predict_tasks(tasks, ck))
+    out_studies: list[Study] = []
+    for i, entry in enumerate(studies):
+        study, chunks = _study_entry(entry, i, {s.name for s in out_studies}, fit_cfg, tasks, ck)
+        out_studies.append(study)
+        tasks.extend(chunks)
+    return Manifest(path=path, tasks=tuple(tasks), studies=tuple(out_studies))
+
+
+def _load_toml(text: str, path: Path) -> dict:
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"line (\d+)", str(exc))
         raise FormatError(f"not valid TOML: {exc}", path=path,
                           line=int(m.group(1)) if m else None) from None
-    lines = _Lines(text)
-    base = path.resolve().parent
 
-    def fail(msg, section=None, index=0, key=None):
-        ln = lines.line(section, index, key) if section else None
-        raise FormatError(msg, path=path, line=ln)
 
-    extra = set(doc) - {"defaults", "fit", "study"}
-    if extra:
-        fail(f"unknown table(s) {', '.join(sorted(extra))} (expected [defaults], [[fit]], "
-             "[[study]])")
-    defaults = doc.get("defaults", {})
-    if not isinstance(defaults, dict):
-        fail("[defaults] must be a table")
-    fits = doc.get("fit", [])
-    studies = doc.get("study", [])
-    if not isinstance(fits, list) or not isinstance(studies, list):
-        fail("fit and study must be arrays of tables: write [[fit]] and [[study]]")
-    if not fits and not studies:
-        fail("the manifest has no [[fit]] and no [[study]] entries: nothing to do")
+class _Checker:
+    """Checks a manifest's entries; a failure names the manifest and the entry's line."""
 
-    def check(entry, keys, section, index, label):
+    def __init__(self, text: str, path: Path) -> None:
+        self.path = path
+        self.lines = _Lines(text)
+        self.base = path.resolve().parent
+
+    def fail(self, msg, section=None, index=0, key=None):
+        ln = self.lines.line(section, index, key) if section else None
+        raise FormatError(msg, path=self.path, line=ln)
+
+    def entry(self, entry, keys, section: str, index: int, label: str) -> dict:
+        """The entry's values, each checked by its key's converter (``_UNSET``: unset)."""
         if not isinstance(entry, dict):
-            fail(f"{label}: expected a table", section, index)
+            self.fail(f"{label}: expected a table", section, index)
         out = {}
         for k, v in entry.items():
             if k not in keys:
                 near = _near(k, keys)
-                fail(f"{label}: unknown key {k!r}{near}", section, index, k)
+                self.fail(f"{label}: unknown key {k!r}{near}", section, index, k)
             if keys is FIT_KEYS and is_unset(k, v):
                 out[k] = _UNSET
                 continue
             try:
                 out[k] = keys[k](v)
             except ValueError as exc:
-                fail(f"{label}: {k}: {exc}", section, index, k)
+                self.fail(f"{label}: {k}: {exc}", section, index, k)
         return out
 
-    dflt = {k: v for k, v in check(defaults, FIT_KEYS, "defaults", 0, "[defaults]").items()
+
+def _tables(doc: dict, ck: _Checker) -> tuple[dict, list, list]:
+    """The manifest's ``[defaults]``, ``[[fit]]`` and ``[[study]]`` tables."""
+    extra = set(doc) - {"defaults", "fit", "study"}
+    if extra:
+        ck.fail(f"unknown table(s) {', '.join(sorted(extra))} (expected [defaults], [[fit]], "
+                "[[study]])")
+    defaults = doc.get("defaults", {})
+    if not isinstance(defaults, dict):
+        ck.fail("[defaults] must be a table")
+    fits = doc.get("fit", [])
+    studies = doc.get("study", [])
+    if not isinstance(fits, list) or not isinstance(studies, list):
+        ck.fail("fit and study must be arrays of tables: write [[fit]] and [[study]]")
+    if not fits and not studies:
+        ck.fail("the manifest has no [[fit]] and no [[study]] entries: nothing to do")
+    return defaults, fits, studies
+
+
+def _defaults(defaults: dict, ck: _Checker) -> dict:
+    """The checked ``[defaults]`` of every fit (an unset key is no default)."""
+    dflt = {k: v for k, v in ck.entry(defaults, FIT_KEYS, "defaults", 0, "[defaults]").items()
             if v is not _UNSET}
     if "name" in dflt:
-        fail("[defaults]: name cannot have a default (every fit has its own)", "defaults", 0,
-             "name")
-    tasks: list[Task] = []
-    fit_cfg: dict[str, dict] = {}
-    for i, entry in enumerate(fits):
-        label = f"[[fit]] {i + 1}"
-        e = check(entry, FIT_KEYS, "fit", i, label)
-        for req in ("name", "path"):
-            if req not in e and req not in dflt:
-                fail(f"{label}: {req} is missing", "fit", i)
-        cfg = {k: v for k, v in {**dflt, **e}.items() if v is not _UNSET}
-        for req in ("name", "path"):
-            if req not in cfg:
-                fail(f"{label}: {req} is missing (it was unset with {req} = false)", "fit", i,
-                     req)
-        name = cfg["name"]
-        label = f"[[fit]] {i + 1} ({name!r})"
-        if not _NAME.match(name):
-            fail(f"{label}: name may hold letters, digits, '_', '.' and '-' only",
-                 "fit", i, "name")
-        if name in fit_cfg:
-            fail(f"{label}: the name is already used by another fit", "fit", i, "name")
-        def bad_path(msg, label=label, i=i):
-            fail(f"{label}: path: {msg}", "fit", i, "path")
-        cfg["path"] = ([_test_path(p, base, bad_path) for p in cfg["path"]]
-                       if isinstance(cfg["path"], list) else _test_path(cfg["path"], base,
-                                                                        bad_path))
-        _check_model(cfg, lambda msg, key: fail(f"{label}: {msg}", "fit", i, key))
-        fit_cfg[name] = cfg
-        fit_task = Task("fit", name, cfg, config_hash(_fit_part(cfg)))
-        tasks.append(fit_task)
-    for t in list(tasks):
+        ck.fail("[defaults]: name cannot have a default (every fit has its own)", "defaults", 0,
+                "name")
+    return dflt
+
+
+def _fit_task(entry, i: int, dflt: dict, taken: Mapping[str, dict], ck: _Checker) -> Task:
+    """The task of the ``i``-th ``[[fit]]`` entry, its paths absolute and its model checked."""
+    label = f"[[fit]] {i + 1}"
+    cfg = _fit_config(ck.entry(entry, FIT_KEYS, "fit", i, label), dflt, label, i, ck)
+    name = cfg["name"]
+    label = f"[[fit]] {i + 1} ({name!r})"
+    if not _NAME.match(name):
+        ck.fail(f"{label}: name may hold letters, digits, '_', '.' and '-' only",
+                "fit", i, "name")
+    if name in taken:
+        ck.fail(f"{label}: the name is already used by another fit", "fit", i, "name")
+
+    def fail(msg, key):
+        ck.fail(f"{label}: {msg}", "fit", i, key)
+
+    def bad_path(msg):
+        fail(f"path: {msg}", "path")
+
+    cfg["path"] = ([_test_path(p, ck.base, bad_path) for p in cfg["path"]]
+                   if isinstance(cfg["path"], list) else _test_path(cfg["path"], ck.base,
+                                                                    bad_path))
+    _check_model(cfg, fail)
+    return Task("fit", name, cfg, config_hash(_fit_part(cfg)))
+
+
+def _fit_config(e: dict, dflt: dict, label: str, i: int, ck: _Checker) -> dict:
+    """A fit entry over the defaults, without its unset keys; it has a name and a path."""
+    for req in ("name", "path"):
+        if req not in e and req not in dflt:
+            ck.fail(f"{label}: {req} is missing", "fit", i)
+    cfg = {k: v for k, v in {**dflt, **e}.items() if v is not _UNSET}
+    for req in ("name", "path"):
+        if req not in cfg:
+            ck.fail(f"{label}: {req} is missing (it was unset with {req} = false)", "fit", i,
+                    req)
+    return cfg
+
+
+def _predict_tasks(fits: list[Task], ck: _Checker) -> list[Task]:
+    """The prediction tasks the fits ask for (``predict_speeds_kmh``)."""
+    out = []
+    for t in fits:
         cfg = t.config
         if "predict_speeds_kmh" in cfg:
             pcfg = {"fit": t.name, "speeds_kmh": cfg["predict_speeds_kmh"],
                     "masses_kg": cfg.get("predict_masses_kg"),
                     "extrapolation": cfg.get("extrapolation")}
-            tasks.append(Task("predict", f"{t.name}/predict", pcfg,
-                              config_hash([pcfg, t.config_hash]), fit=t.name))
+            out.append(Task("predict", f"{t.name}/predict", pcfg,
+                            config_hash([pcfg, t.config_hash]), fit=t.name))
         elif "predict_masses_kg" in cfg:
-            fail(f"[[fit]] {t.name!r}: predict_masses_kg needs predict_speeds_kmh")
+            ck.fail(f"[[fit]] {t.name!r}: predict_masses_kg needs predict_speeds_kmh")
+    return out
 
-    out_studies = []
-    seen = set()
-    for i, entry in enumerate(studies):
-        label = f"[[study]] {i + 1}"
-        e = check(entry, STUDY_KEYS, "study", i, label)
-        if "name" not in e:
-            fail(f"{label}: name is missing", "study", i)
-        name = e["name"]
-        label = f"[[study]] {i + 1} ({name!r})"
-        if not _NAME.match(name) or name in seen:
-            fail(f"{label}: the name must be unique and hold letters, digits, '_', '.', '-'",
-                 "study", i, "name")
-        seen.add(name)
-        study, chunks = _study(e, label, base, fit_cfg, tasks,
-                               lambda msg, key=None: fail(f"{label}: {msg}", "study", i, key))
-        out_studies.append(study)
-        tasks.extend(chunks)
-    return Manifest(path=path, tasks=tuple(tasks), studies=tuple(out_studies))
+
+def _study_entry(entry, i: int, taken, fit_cfg: dict, tasks: list, ck: _Checker):
+    """The ``i``-th ``[[study]]`` entry: its study and its chunk tasks."""
+    label = f"[[study]] {i + 1}"
+    e = ck.entry(entry, STUDY_KEYS, "study", i, label)
+    if "name" not in e:
+        ck.fail(f"{label}: name is missing", "study", i)
+    name = e["name"]
+    label = f"[[study]] {i + 1} ({name!r})"
+    if not _NAME.match(name) or name in taken:
+        ck.fail(f"{label}: the name must be unique and hold letters, digits, '_', '.', '-'",
+                "study", i, "name")
+    return _study(e, label, ck.base, fit_cfg, tasks,
+                  lambda msg, key=None: ck.fail(f"{label}: {msg}", "study", i, key))
 
 
 def _fit_part(cfg: Mapping[str, Any]) -> dict:
