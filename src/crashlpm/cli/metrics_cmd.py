@@ -129,14 +129,29 @@ def run(args: argparse.Namespace) -> int:
             out["channel"]["number"] = None
         print_json(out)
         return 0
-    info = res.channel
     m = res.metrics_dict()
+    shown = _print_summary(test, res, m, args.filter)
+    if res.average is not None:
+        _print_average(res, shown)
+    if res.head is not None:
+        _print_head(res.head)
+    for note in m.get("notes", []):
+        print(f"note: {note}")
+    if args.csv:
+        print(f"pulse written to {args.csv}")
+    return 0
+
+
+def _print_summary(test, res, m: dict, filter_option: str) -> set:
+    """The channel, its class, the pulse's conditioning and the metric table; the
+    metrics shown (those of the channel's class)."""
+    info = res.channel
     p = res.pulse
     cls = res.channel_class
     label = info.code if res.average is not None else info.number
     print(f"{test.source}  channel {label}: {info.name}")
     if cls is not None:
-        chosen = "default" if args.filter == "auto" else "given"
+        chosen = "default" if filter_option == "auto" else "given"
         print(f"channel class {cls.kind} ({cls.measurement}; from {cls.basis}): "
               f"SAE J211-1 CFC {cls.cfc}; filter {p.filter} ({chosen})")
     print(f"impact speed {p.speed_mps * 3.6:.2f} km/h, filter {p.filter}, "
@@ -150,26 +165,28 @@ def run(args: argparse.Namespace) -> int:
     elif "excursion_m" in shown:
         print("excursion: no vehicle structure x channel to measure it against "
               "(give --reference N)")
-    if res.average is not None:
-        nan = float("nan")
-        raw, cond = res.average["spread"], res.average["spread_conditioned"]
-        print(f"average of channels {', '.join(map(str, res.average['channels']))}: largest "
-              f"difference from the mean {cond.get('max_abs_diff_g', nan):.4g} g conditioned "
-              f"({p.filter}), {raw.get('max_abs_diff_g', nan):.4g} g raw; rms "
-              f"{cond.get('rms_diff_g', nan):.4g} g conditioned, "
-              f"{raw.get('rms_diff_g', nan):.4g} g raw")
-        for key, label, unit in _ROWS:
-            per = res.average["metrics"].get(key)
-            if key in shown and per is not None:
-                vals = ", ".join(f"{v:.4g}" for v in per["channels"])
-                print(f"  {label}: {vals} {unit} (range {per['range']:.3g})")
-    if res.head is not None:
-        h = res.head.to_dict()
-        print(f"head (resultant of channels {', '.join(map(str, res.head.channels))}, "
-              f"{res.head.filter}): " + ", ".join(
-                  f"{k} {h[k]:.4g}" for k in ("hic15", "hic36") if k in h))
-    for note in m.get("notes", []):
-        print(f"note: {note}")
-    if args.csv:
-        print(f"pulse written to {args.csv}")
-    return 0
+    return shown
+
+
+def _print_average(res, shown: set) -> None:
+    """The spread of an averaged channel's members and each member's metrics."""
+    nan = float("nan")
+    raw, cond = res.average["spread"], res.average["spread_conditioned"]
+    print(f"average of channels {', '.join(map(str, res.average['channels']))}: largest "
+          f"difference from the mean {cond.get('max_abs_diff_g', nan):.4g} g conditioned "
+          f"({res.pulse.filter}), {raw.get('max_abs_diff_g', nan):.4g} g raw; rms "
+          f"{cond.get('rms_diff_g', nan):.4g} g conditioned, "
+          f"{raw.get('rms_diff_g', nan):.4g} g raw")
+    for key, label, unit in _ROWS:
+        per = res.average["metrics"].get(key)
+        if key in shown and per is not None:
+            vals = ", ".join(f"{v:.4g}" for v in per["channels"])
+            print(f"  {label}: {vals} {unit} (range {per['range']:.3g})")
+
+
+def _print_head(head) -> None:
+    """The head's resultant acceleration criteria (HIC15, HIC36)."""
+    h = head.to_dict()
+    print(f"head (resultant of channels {', '.join(map(str, head.channels))}, "
+          f"{head.filter}): " + ", ".join(
+              f"{k} {h[k]:.4g}" for k in ("hic15", "hic36") if k in h))
