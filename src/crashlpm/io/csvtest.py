@@ -172,72 +172,16 @@ def parse_csv(
         that are not finite numbers (also once in SI), time not strictly
         increasing, fewer than 2 samples.
     """
-    given = None if unit is None else _unit(unit)
-    _time_factor(time_unit)
-    vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
-    if delimiter is not None and delimiter not in (",", ";", "\t", " "):
-        raise InputError(f"delimiter must be ',', ';', tab or ' ', got {delimiter!r}")
+    given = _check_options(unit=unit, time_unit=time_unit, mass_kg=mass_kg,
+                           speed_kmh=speed_kmh, delimiter=delimiter)
     where = "<text>" if path is None else str(path)
     lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
     if lines and lines[0].startswith("\ufeff"):
         lines[0] = lines[0][1:]
-    body = [""] * len(lines)  # data lines; others blanked so line numbers stay
-    header_at = None
-    first_data = None
-    for i, line in enumerate(lines):
-        s = line.strip()
-        if not s or s.startswith("#"):
-            continue
-        if header_at is None:
-            header_at = i
-        else:
-            body[i] = line
-            if first_data is None:
-                first_data = s
-    if header_at is None:
-        raise FormatError("no header row and no data (empty file)", path=path)
+    header_at, body, first_data = _header_and_body(lines, path)
     header = lines[header_at].strip()
-    if first_data is None:
-        raise FormatError("only a header row, no data rows", path=path, line=header_at + 1)
-    if delimiter is not None:
-        sep = None if delimiter == " " else delimiter
-    else:
-        sep = _detect(header, first_data)
-        if sep is _NOT_FOUND:  # let the table reader name the ragged row
-            wide = [d for d in _CANDIDATES if len(_split(header, d)) >= 2]
-            if not wide:
-                raise FormatError(
-                    "the header needs a time column and at least one signal column "
-                    "(separated by comma, semicolon, tab or spaces)",
-                    path=path,
-                    line=header_at + 1,
-                )
-            sep = wide[0]
-    names = [n.strip().strip('"').strip("'").strip() for n in _split(header, sep)]
-    if len(names) < 2:
-        raise FormatError(
-            f"the header has {len(names)} column; need time and at least one signal "
-            f"({_NAMES[sep]}-separated)",
-            path=path,
-            line=header_at + 1,
-        )
-    if all(_is_number(n) for n in names):
-        raise FormatError(
-            "the first row is numbers; expected a header row of column names",
-            path=path,
-            line=header_at + 1,
-        )
-    folded = [n.casefold() for n in names]
-    for k, n in enumerate(names):
-        if not n:
-            raise FormatError(f"column {k + 1} has no name", path=path, line=header_at + 1)
-        if folded[k] in folded[:k]:
-            raise FormatError(
-                f"column name {n!r} appears twice (columns {folded.index(folded[k]) + 1} and "
-                f"{k + 1}); names must be unique",
-                path=path,
-                line=header_at + 1,
-            )
+    sep = _separator(header, first_data, delimiter, path=path, line=header_at + 1)
+    names = _column_names(header, sep, path=path, line=header_at + 1)
     units = column_units(names[1:], given, unit, path=path, line=header_at + 1)
     found = header_values(lines, header_at, path)
     vehicle = vehicle_from_options(
@@ -300,6 +244,87 @@ def parse_csv(
         warnings=tuple(notes),
         _loader=load,
     )
+
+
+def _check_options(*, unit, time_unit, mass_kg, speed_kmh, delimiter):
+    """The given unit in SI (or None), once the options are checked before the text."""
+    given = None if unit is None else _unit(unit)
+    _time_factor(time_unit)
+    vehicle_from_options(mass_kg=mass_kg, speed_kmh=speed_kmh)
+    if delimiter is not None and delimiter not in (",", ";", "\t", " "):
+        raise InputError(f"delimiter must be ',', ';', tab or ' ', got {delimiter!r}")
+    return given
+
+
+def _header_and_body(lines: list[str], path) -> tuple[int, list[str], str]:
+    """The header's index, the data lines (the others blank, so that line numbers
+    stay) and the first data line, stripped."""
+    body = [""] * len(lines)
+    header_at = None
+    first_data = None
+    for i, line in enumerate(lines):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        if header_at is None:
+            header_at = i
+        else:
+            body[i] = line
+            if first_data is None:
+                first_data = s
+    if header_at is None:
+        raise FormatError("no header row and no data (empty file)", path=path)
+    if first_data is None:
+        raise FormatError("only a header row, no data rows", path=path, line=header_at + 1)
+    return header_at, body, first_data
+
+
+def _separator(header: str, first_data: str, delimiter, *, path, line: int):
+    """The column separator: the given one, else the one header and data share."""
+    if delimiter is not None:
+        return None if delimiter == " " else delimiter
+    sep = _detect(header, first_data)
+    if sep is _NOT_FOUND:  # let the table reader name the ragged row
+        wide = [d for d in _CANDIDATES if len(_split(header, d)) >= 2]
+        if not wide:
+            raise FormatError(
+                "the header needs a time column and at least one signal column "
+                "(separated by comma, semicolon, tab or spaces)",
+                path=path,
+                line=line,
+            )
+        sep = wide[0]
+    return sep
+
+
+def _column_names(header: str, sep, *, path, line: int) -> list[str]:
+    """The header's column names: at least two, not numbers, each named once."""
+    names = [n.strip().strip('"').strip("'").strip() for n in _split(header, sep)]
+    if len(names) < 2:
+        raise FormatError(
+            f"the header has {len(names)} column; need time and at least one signal "
+            f"({_NAMES[sep]}-separated)",
+            path=path,
+            line=line,
+        )
+    if all(_is_number(n) for n in names):
+        raise FormatError(
+            "the first row is numbers; expected a header row of column names",
+            path=path,
+            line=line,
+        )
+    folded = [n.casefold() for n in names]
+    for k, n in enumerate(names):
+        if not n:
+            raise FormatError(f"column {k + 1} has no name", path=path, line=line)
+        if folded[k] in folded[:k]:
+            raise FormatError(
+                f"column name {n!r} appears twice (columns {folded.index(folded[k]) + 1} and "
+                f"{k + 1}); names must be unique",
+                path=path,
+                line=line,
+            )
+    return names
 
 
 def _time_factor(time_unit: str | None) -> float:
