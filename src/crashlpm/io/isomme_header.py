@@ -204,26 +204,12 @@ def parse_mme(text: str, *, path: str | os.PathLike[str] | None = None) -> MmeHe
         elif k in ("impact velocity", "impact speed", "test speed"):
             impact = _quantity(value, _SPEED, "km/h", f"'{key}'", path, line)
         elif m := re.fullmatch(r"(?:test\s+)?mass\s+" + _OBJ, k):
-            mass = _quantity(value, _MASS, "kg", f"'{key}'", path, line)
-            if mass < 0:
-                raise FormatError(f"'{key}' is negative ({value})", path=path, line=line)
-            if mass == 0:
-                warnings.append(f"'{key}' is 0 (line {line}); taken as not given")
-            else:
+            mass = _mass(key, value, path, line, warnings)
+            if mass is not None:
                 objects.setdefault(_object(m, key, path, line), {})["mass"] = mass
         elif m := re.fullmatch(r"name\s+" + _OBJ, k):
             objects.setdefault(_object(m, key, path, line), {})["name"] = value
-    count = declared if declared is not None else max(objects, default=0)
-    if count == 0 and impact is not None:
-        count = 1
-    vehicles = []
-    for n in range(1, count + 1):
-        o = objects.get(n, {})
-        speed = o.get("speed")
-        if speed is None and n == 1 and impact is not None:
-            speed = impact
-        vehicles.append(Vehicle(number=n, mass_kg=o.get("mass"), speed_mps=speed,
-                                description=o.get("name", "")))
+    vehicles = _test_objects(objects, declared, impact)
     number = _first(fields, "Test number", "Laboratory test ref number")
     title = _first(fields, "Title", "Test type", "Type of the test")
     return MmeHeader(
@@ -235,6 +221,36 @@ def parse_mme(text: str, *, path: str | os.PathLike[str] | None = None) -> MmeHe
         impact_velocity_mps=impact,
         warnings=tuple(warnings),
     )
+
+
+
+def _mass(key: str, value: str, path, line: int, warnings: list[str]) -> float | None:
+    """A test object's mass in kg; None for 0 (not given, with a warning)."""
+    mass = _quantity(value, _MASS, "kg", f"'{key}'", path, line)
+    if mass < 0:
+        raise FormatError(f"'{key}' is negative ({value})", path=path, line=line)
+    if mass == 0:
+        warnings.append(f"'{key}' is 0 (line {line}); taken as not given")
+        return None
+    return mass
+
+
+def _test_objects(objects: dict[int, dict[str, Any]], declared: int | None,
+                  impact: float | None) -> list[Vehicle]:
+    """The test objects: as many as declared (else the highest numbered, else one for
+    an impact velocity alone); vehicle 1 without its own speed has the impact velocity."""
+    count = declared if declared is not None else max(objects, default=0)
+    if count == 0 and impact is not None:
+        count = 1
+    vehicles = []
+    for n in range(1, count + 1):
+        o = objects.get(n, {})
+        speed = o.get("speed")
+        if speed is None and n == 1 and impact is not None:
+            speed = impact
+        vehicles.append(Vehicle(number=n, mass_kg=o.get("mass"), speed_mps=speed,
+                                description=o.get("name", "")))
+    return vehicles
 
 
 @dataclass(frozen=True)
