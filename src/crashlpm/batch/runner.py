@@ -191,20 +191,10 @@ def _run(m: Manifest, cat: Catalog, cat_path: Path, *, workers, scheduler, force
     todo, skipped = plan(m, cat, force=force)
     for s in m.studies:
         cat.prune_study(s.name, [t.name for t in m.tasks if t.study == s.name])
-    counts = {k: {"total": 0, "skipped": 0, "done": 0, "failed": 0} for k in KINDS}
-    for t in m.tasks:
-        counts[t.kind]["total"] += 1
-    for t in skipped:
-        counts[t.kind]["skipped"] += 1
+    counts = _counts(m, skipped)
     state = Progress(total=len(todo), skipped=len(skipped))
-    executor = choice = None
-    if todo:
-        choice = choose(todo, workers=workers, scheduler=scheduler)
-        if choice.mode == "in-process":
-            executor = _Serial()
-        else:
-            executor = _Dask(choice.workers or None, scheduler, connect_timeout_s, tls,
-                             warm=warm_models(todo))
+    executor, choice = _executor(todo, workers=workers, scheduler=scheduler,
+                                 connect_timeout_s=connect_timeout_s, tls=tls)
     label = executor.label if executor else "none (nothing to do)"
     try:
         run_id = cat.begin_run(str(m.path.resolve()), label, len(m.tasks), len(skipped))
@@ -234,6 +224,34 @@ def _run(m: Manifest, cat: Catalog, cat_path: Path, *, workers, scheduler, force
     cat.finish_run(run_id, status, state.done, state.failed)
     if summary.interrupted:
         raise BatchInterrupted(summary)
+    _write_surfaces(m, todo, cat, summary)
+    return summary
+
+
+def _counts(m: Manifest, skipped: list[Task]) -> dict[str, dict[str, int]]:
+    """Tasks per kind: in the manifest (total) and skipped as done; done and failed
+    count up as the run goes."""
+    counts = {k: {"total": 0, "skipped": 0, "done": 0, "failed": 0} for k in KINDS}
+    for t in m.tasks:
+        counts[t.kind]["total"] += 1
+    for t in skipped:
+        counts[t.kind]["skipped"] += 1
+    return counts
+
+
+def _executor(todo: list[Task], *, workers, scheduler, connect_timeout_s, tls):
+    """The executor of the tasks to do (None for none) and the choice it follows."""
+    if not todo:
+        return None, None
+    choice = choose(todo, workers=workers, scheduler=scheduler)
+    if choice.mode == "in-process":
+        return _Serial(), choice
+    return _Dask(choice.workers or None, scheduler, connect_timeout_s, tls,
+                 warm=warm_models(todo)), choice
+
+
+def _write_surfaces(m: Manifest, todo: list[Task], cat: Catalog, summary: BatchSummary) -> None:
+    """Draw each study's surface, unless it did not run and its plot is there."""
     ran_studies = {t.study for t in todo if t.kind == "study"}
     for s in m.studies:
         if s.name not in ran_studies and s.plot.exists():
@@ -243,7 +261,6 @@ def _run(m: Manifest, cat: Catalog, cat_path: Path, *, workers, scheduler, force
             summary.surfaces.append(str(path))
         if note:
             summary.notes.append(note)
-    return summary
 
 
 def _execute(executor, todo, cat: Catalog, run_id: int, summary: BatchSummary,
