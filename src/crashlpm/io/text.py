@@ -325,44 +325,9 @@ def _slow(text, *, path, ncols, delimiter, first_line, min_rows, increasing, wha
                 path=path,
                 line=number,
             )
-        values = []
-        for k, field in enumerate(fields, start=1):
-            if _NUMBER.match(field):
-                value = float(field)
-            elif _NONFINITE.match(field):
-                raise FormatError(
-                    f"column {k}: value {field!r} is not finite", path=path, line=number
-                )
-            else:
-                hint = ""
-                if "," in field and delimiter != ",":
-                    hint = " (a decimal comma? use '.' as the decimal separator)"
-                raise FormatError(
-                    f"column {k}: {_show(field)} is not a number{hint}", path=path, line=number
-                )
-            if not np.isfinite(value):
-                raise FormatError(
-                    f"column {k}: value {field!r} overflows (not finite)", path=path, line=number
-                )
-            values.append(value)
+        values = _row_values(fields, delimiter, path=path, line=number)
         if increasing is not None and rows and ncols > increasing:
-            prev = rows[-1][increasing]
-            if not values[increasing] > prev:
-                kind = "repeats" if values[increasing] == prev else "goes backwards"
-                raise FormatError(
-                    f"column {increasing + 1} (time) {kind}: {values[increasing]:.9g} after "
-                    f"{prev:.9g} on line {lines[-1]}; it must increase strictly",
-                    path=path,
-                    line=number,
-                )
-            if not math.isfinite(values[increasing] - rows[0][increasing]):
-                raise FormatError(
-                    f"column {increasing + 1} (time): {values[increasing]:.9g} is too far from "
-                    f"the first time {rows[0][increasing]:.9g} (line {lines[0]}): the time "
-                    "span overflows",
-                    path=path,
-                    line=number,
-                )
+            _check_time(values[increasing], rows, lines, increasing, path=path, line=number)
         rows.append(values)
         lines.append(number)
     if not rows:
@@ -374,6 +339,55 @@ def _slow(text, *, path, ncols, delimiter, first_line, min_rows, increasing, wha
             line=lines[-1],
         )
     return np.array(rows, dtype=float).reshape(len(rows), ncols)
+
+
+
+def _row_values(fields: list[str], delimiter, *, path, line: int) -> list[float]:
+    """A row's fields as finite numbers; a field that is not one fails with its column."""
+    values = []
+    for k, field in enumerate(fields, start=1):
+        if _NUMBER.match(field):
+            value = float(field)
+        elif _NONFINITE.match(field):
+            raise FormatError(
+                f"column {k}: value {field!r} is not finite", path=path, line=line
+            )
+        else:
+            hint = ""
+            if "," in field and delimiter != ",":
+                hint = " (a decimal comma? use '.' as the decimal separator)"
+            raise FormatError(
+                f"column {k}: {_show(field)} is not a number{hint}", path=path, line=line
+            )
+        if not np.isfinite(value):
+            raise FormatError(
+                f"column {k}: value {field!r} overflows (not finite)", path=path, line=line
+            )
+        values.append(value)
+    return values
+
+
+def _check_time(value: float, rows: list[list[float]], lines: list[int], increasing: int, *,
+                path, line: int) -> None:
+    """The time ``value`` of a row after ``rows``: later than the previous row's, and
+    within a finite span of the first row's."""
+    prev = rows[-1][increasing]
+    if not value > prev:
+        kind = "repeats" if value == prev else "goes backwards"
+        raise FormatError(
+            f"column {increasing + 1} (time) {kind}: {value:.9g} after "
+            f"{prev:.9g} on line {lines[-1]}; it must increase strictly",
+            path=path,
+            line=line,
+        )
+    if not math.isfinite(value - rows[0][increasing]):
+        raise FormatError(
+            f"column {increasing + 1} (time): {value:.9g} is too far from "
+            f"the first time {rows[0][increasing]:.9g} (line {lines[0]}): the time "
+            "span overflows",
+            path=path,
+            line=line,
+        )
 
 
 def to_si(
