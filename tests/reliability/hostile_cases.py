@@ -65,81 +65,102 @@ def _prefix(reader: str, f: FileSpec):
 def wrong_separators(draw, valid: ValidTest) -> Case:
     f = draw(st.sampled_from(valid.files))
     lines = list(f.lines)
+    if f.kind in ("ev5-channel", "csv", "mme-channel"):
+        return _data_separators(draw, valid, f, lines)
+    if f.kind == "ev5-header":
+        return _ev5_header_separators(draw, valid, f, lines)
+    if f.kind == "mme":
+        return _mme_separators(draw, f, lines)
+    return _chn_separators(draw, valid, f, lines)
+
+
+def _data_separators(draw, valid: ValidTest, f, lines: list[str]) -> Case:
+    """A data file's separator or decimal mark changed, from a row on or everywhere."""
     k = "wrong_separators"
     rows = range(f.n_rows)
-    if f.kind in ("ev5-channel", "csv", "mme-channel"):
-        r = draw(st.one_of(st.just(0), st.integers(0, f.n_rows - 1)))
-        variants = {"ev5-channel": ["sep", "decimal_comma"],
-                    "csv": ["uniform", "rows", "decimal_comma", "euro"],
-                    "mme-channel": ["decimal_comma", "colon"]}[f.kind]
-        variant = draw(st.sampled_from(variants))
-        data_lines = [f.line_no(i) - 1 for i in rows if i >= r]
-        if variant == "sep":
-            new = draw(st.sampled_from([",", ";", "|", ", ", " ", "   ", " \t ", "\t\t"]))
-            for i in data_lines:
-                lines[i] = lines[i].replace("\t", new)
-            if not new.strip():
-                return Case(k, f.rel, f.encode(lines), "same", what=f"tab -> {new!r}")
-            return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
-                        what=f"tab -> {new!r} from row {r}", message="column")
-        if variant == "decimal_comma":
-            for i in data_lines:
-                lines[i] = lines[i].replace(".", ",")
-            return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
-                        what=f"decimal comma from row {r}")
-        if variant == "uniform":
-            new = draw(st.sampled_from([";", "\t", " ", "  ", " ; ", "\t "]))
-            for i in range(f.data_start - 1, len(lines)):
-                lines[i] = lines[i].replace(",", new)
-            return Case(k, f.rel, f.encode(lines), "same", table=False,
-                        check=names_same(valid.reader), what=f"',' -> {new!r} everywhere")
-        if variant == "rows":
-            new = draw(st.sampled_from([";", "\t", " ", "|"]))
-            for i in data_lines:
-                lines[i] = lines[i].replace(",", new)
-            return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
-                        what=f"',' -> {new!r} from row {r}")
-        if variant == "euro":
-            for i in range(f.data_start - 1, len(lines)):
-                lines[i] = lines[i].replace(",", ";").replace(".", ",")
-            return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(0),
-                        message="decimal comma", what="';' separator, decimal comma")
-        # colon: one header line of an ISO-MME channel file loses its ':'
-        i = draw(st.integers(0, f.data_start - 1))
-        lines[i] = lines[i].replace(":", draw(st.sampled_from(["=", " = ", ";"])))
-        return Case(k, f.rel, f.encode(lines), "error", what=f"no ':' on line {i + 1}")
-    if f.kind == "ev5-header":
-        i = draw(st.sampled_from(records(f)))
-        new = draw(st.sampled_from([",", ";", "\t", " | ", "\u00a6", "/"]))
-        lines[i] = lines[i].replace("|", new)
-        what = f"'|' -> {new!r} on line {i + 1}"
-        if new == " | ":
-            return Case(k, f.rel, f.encode(lines, "utf-8"), "same", what=what)
-        if section_of(f, i) in ("VEHICLE", "INSTRUMENTATION"):
-            return Case(k, f.rel, f.encode(lines, "utf-8"), "error_at", i + 1, what=what)
-        return Case(k, f.rel, f.encode(lines, "utf-8"), "read", table=False,
-                    check=data_same(valid.reader), label="channel data unchanged", what=what)
-    if f.kind == "mme":
-        variant = draw(st.sampled_from(["decimal_comma", "colon_all", "colon_one"]))
-        if variant == "decimal_comma":
-            i = draw(st.sampled_from([f.index("Impact velocity"),
-                                      f.index("Velocity test object 1")]))
+    r = draw(st.one_of(st.just(0), st.integers(0, f.n_rows - 1)))
+    variants = {"ev5-channel": ["sep", "decimal_comma"],
+                "csv": ["uniform", "rows", "decimal_comma", "euro"],
+                "mme-channel": ["decimal_comma", "colon"]}[f.kind]
+    variant = draw(st.sampled_from(variants))
+    data_lines = [f.line_no(i) - 1 for i in rows if i >= r]
+    if variant == "sep":
+        new = draw(st.sampled_from([",", ";", "|", ", ", " ", "   ", " \t ", "\t\t"]))
+        for i in data_lines:
+            lines[i] = lines[i].replace("\t", new)
+        if not new.strip():
+            return Case(k, f.rel, f.encode(lines), "same", what=f"tab -> {new!r}")
+        return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
+                    what=f"tab -> {new!r} from row {r}", message="column")
+    if variant == "decimal_comma":
+        for i in data_lines:
             lines[i] = lines[i].replace(".", ",")
-            return Case(k, f.rel, f.encode(lines), "error_at", i + 1, what="decimal comma")
-        if variant == "colon_all":
-            return Case(k, f.rel, f.encode([s.replace(":", "=") for s in lines]), "error",
-                        what="'=' for ':' everywhere")
-        i = draw(st.integers(0, len(lines) - 1))
-        lines[i] = lines[i].replace(":", "=")
-        return Case(k, f.rel, f.encode(lines), "either", what=f"'=' for ':' on line {i + 1}")
-    # chn
+        return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
+                    what=f"decimal comma from row {r}")
+    if variant == "uniform":
+        new = draw(st.sampled_from([";", "\t", " ", "  ", " ; ", "\t "]))
+        for i in range(f.data_start - 1, len(lines)):
+            lines[i] = lines[i].replace(",", new)
+        return Case(k, f.rel, f.encode(lines), "same", table=False,
+                    check=names_same(valid.reader), what=f"',' -> {new!r} everywhere")
+    if variant == "rows":
+        new = draw(st.sampled_from([";", "\t", " ", "|"]))
+        for i in data_lines:
+            lines[i] = lines[i].replace(",", new)
+        return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(r),
+                    what=f"',' -> {new!r} from row {r}")
+    if variant == "euro":
+        for i in range(f.data_start - 1, len(lines)):
+            lines[i] = lines[i].replace(",", ";").replace(".", ",")
+        return Case(k, f.rel, f.encode(lines), "error_at", f.line_no(0),
+                    message="decimal comma", what="';' separator, decimal comma")
+    # colon: one header line of an ISO-MME channel file loses its ':'
+    i = draw(st.integers(0, f.data_start - 1))
+    lines[i] = lines[i].replace(":", draw(st.sampled_from(["=", " = ", ";"])))
+    return Case(k, f.rel, f.encode(lines), "error", what=f"no ':' on line {i + 1}")
+
+
+def _ev5_header_separators(draw, valid: ValidTest, f, lines: list[str]) -> Case:
+    """One record of an EV5 header with another separator than '|'."""
+    k = "wrong_separators"
+    i = draw(st.sampled_from(records(f)))
+    new = draw(st.sampled_from([",", ";", "\t", " | ", "\u00a6", "/"]))
+    lines[i] = lines[i].replace("|", new)
+    what = f"'|' -> {new!r} on line {i + 1}"
+    if new == " | ":
+        return Case(k, f.rel, f.encode(lines, "utf-8"), "same", what=what)
+    if section_of(f, i) in ("VEHICLE", "INSTRUMENTATION"):
+        return Case(k, f.rel, f.encode(lines, "utf-8"), "error_at", i + 1, what=what)
+    return Case(k, f.rel, f.encode(lines, "utf-8"), "read", table=False,
+                check=data_same(valid.reader), label="channel data unchanged", what=what)
+
+
+def _mme_separators(draw, f, lines: list[str]) -> Case:
+    """An ISO-MME header with a decimal comma or '=' for ':'."""
+    k = "wrong_separators"
+    variant = draw(st.sampled_from(["decimal_comma", "colon_all", "colon_one"]))
+    if variant == "decimal_comma":
+        i = draw(st.sampled_from([f.index("Impact velocity"),
+                                  f.index("Velocity test object 1")]))
+        lines[i] = lines[i].replace(".", ",")
+        return Case(k, f.rel, f.encode(lines), "error_at", i + 1, what="decimal comma")
+    if variant == "colon_all":
+        return Case(k, f.rel, f.encode([s.replace(":", "=") for s in lines]), "error",
+                    what="'=' for ':' everywhere")
+    i = draw(st.integers(0, len(lines) - 1))
+    lines[i] = lines[i].replace(":", "=")
+    return Case(k, f.rel, f.encode(lines), "either", what=f"'=' for ':' on line {i + 1}")
+
+
+def _chn_separators(draw, valid: ValidTest, f, lines: list[str]) -> Case:
+    """An ISO-MME channel list with '=' for ':' on one line."""
+    k = "wrong_separators"
     i = draw(st.integers(0, len(lines) - 1))
     lines[i] = lines[i].replace(":", "=")
     if lines[i].startswith(("Number of channels", "Name of channel")):
         return Case(k, f.rel, f.encode(lines), "error", what=f"'=' for ':' on line {i + 1}")
     return Case(k, f.rel, f.encode(lines), "read", table=False, check=data_same(valid.reader),
                 label="channel data unchanged", what=f"'=' for ':' on line {i + 1}")
-
 
 _NUMERIC_MME = ("Impact velocity", "Number of test objects", "Velocity test object 1",
                 "Mass test object 1", "Number of channels")
