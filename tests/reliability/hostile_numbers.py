@@ -200,85 +200,105 @@ def time_stamps(draw, valid: ValidTest) -> Case:
     k = "time_stamps"
     lines = list(f.lines)
     if f.kind in ("ev5-channel", "csv"):
-        n = f.n_rows
-        rows = [lines[f.line_no(i) - 1] for i in range(n)]
-        head = lines[: f.data_start]
-        variant = draw(st.sampled_from(["dup", "swap", "same_time", "backwards", "reverse",
-                                        "append_block", "shuffle"]))
-        t = column_values(valid.reader, f, 0)
-        r = draw(st.integers(1, n - 2))
-        sep = f.sep
-        if variant == "dup":
-            rows.insert(r + 1, rows[r])
-            bad, msg = r + 1, "repeats"
-        elif variant == "swap":
-            rows[r], rows[r + 1] = rows[r + 1], rows[r]
-            bad, msg = r + 1, "backwards"
-        elif variant == "same_time":
-            rows[r] = rows[r - 1].split(sep)[0] + sep + rows[r].split(sep, 1)[1]
-            bad, msg = r, "repeats"
-        elif variant == "backwards":
-            delta = draw(st.sampled_from([1e-9, 5e-5, 1e-4, 1.0]))
-            rows[r] = repr(float(t[r - 1] - delta)) + sep + rows[r].split(sep, 1)[1]
-            bad, msg = r, "backwards"
-        elif variant == "reverse":
-            rows.reverse()
-            bad, msg = 1, "backwards"
-        elif variant == "append_block":
-            m = draw(st.integers(1, 20))
-            rows += rows[r - 1: r - 1 + m]
-            bad, msg = n, None
-        else:
-            perm = draw(st.permutations(range(n)))
-            rows = [rows[p] for p in perm]
-            bad = _time_oracle(np.asarray(t)[list(perm)])
-            msg = None
-            if bad is None:
-                return Case(k, f.rel, f.encode(head + rows), "same", what="shuffled: identity")
-        return Case(k, f.rel, f.encode(head + rows), "error_at", f.data_start + bad + 1,
-                    message=msg, what=f"{variant} at row {r}")
+        return _table_time_stamps(draw, valid, f, lines, k)
     if f.kind == "mme-channel":
-        variant = draw(st.sampled_from(["interval", "dup_interval", "dup_t0", "nsamples"]))
-        if variant == "interval":
-            s = draw(st.sampled_from(["0", "0.0", "-1.000000E-04", "-0", "-5e-4", "0E+00"]))
-            return _mme_time_base(f, "Sampling interval", s, k)
-        if variant == "nsamples":
-            s = str(draw(st.sampled_from([349, 351, 0, 1, 700, 35])))
-            return _mme_time_base(f, "Number of samples", s, k)
-        key, values, same = (("Sampling interval", ["2.000000E-04", "1e-4", "0.0001", "5E-05"],
-                              1e-4) if variant == "dup_interval" else
-                             ("Time of first sample", ["-5.000000E-03", "0.0", "-1e-2",
-                                                       "-0.005"], -5e-3))
-        value = draw(st.sampled_from(values))
-        at = draw(st.integers(0, f.data_start))
-        orig = f.index(key)
-        lines.insert(at, f"{key:<28}:{value}")
-        what = f"{key} given twice ({value})"
-        if float(value) == same:
-            return Case(k, f.rel, f.encode(lines), "same", what=what)
-        second = max(at, orig + (1 if at <= orig else 0)) + 1
-        return Case(k, f.rel, f.encode(lines), "error_at", second, what=what,
-                    message="given twice")
+        return _mme_time_stamps(draw, f, lines, k)
     if f.kind == "ev5-header":
-        variant = draw(st.sampled_from(["dup_channel", "dup_vehicle", "swap_channels"]))
-        inst = records(f, "INSTRUMENTATION")
-        if variant == "swap_channels":
-            a, b = draw(st.permutations(inst))[:2]
-            lines[a], lines[b] = lines[b], lines[a]
-            order = [int(lines[i].split("|")[1]) for i in inst]
+        return _ev5_channel_list(draw, valid, f, lines, k)
+    return _chn_channel_list(draw, f, lines, k)
 
-            def check(test, loaded):
-                assert [c.number for c in test.channels] == order
-                data_same(valid.reader)(test, loaded)
-            return Case(k, f.rel, f.encode(lines), "read", check=check, table=False,
-                        label="channel data unchanged", what="two channel lines swapped")
-        src = draw(st.sampled_from(inst)) if variant == "dup_channel" else records(
-            f, "VEHICLE")[0]
-        end = inst[-1] if variant == "dup_channel" else src
-        at = draw(st.integers(src + 1, end + 1))
-        lines.insert(at, lines[src])
-        return Case(k, f.rel, f.encode(lines), "error_at", at + 1, message="listed twice",
-                    what=f"{variant} of line {src + 1}")
+
+def _table_time_stamps(draw, valid: ValidTest, f, lines: list[str], k: str) -> Case:
+    """Data rows repeated, swapped, reversed or shuffled, or a time set back."""
+    n = f.n_rows
+    rows = [lines[f.line_no(i) - 1] for i in range(n)]
+    head = lines[: f.data_start]
+    variant = draw(st.sampled_from(["dup", "swap", "same_time", "backwards", "reverse",
+                                    "append_block", "shuffle"]))
+    t = column_values(valid.reader, f, 0)
+    r = draw(st.integers(1, n - 2))
+    sep = f.sep
+    if variant == "dup":
+        rows.insert(r + 1, rows[r])
+        bad, msg = r + 1, "repeats"
+    elif variant == "swap":
+        rows[r], rows[r + 1] = rows[r + 1], rows[r]
+        bad, msg = r + 1, "backwards"
+    elif variant == "same_time":
+        rows[r] = rows[r - 1].split(sep)[0] + sep + rows[r].split(sep, 1)[1]
+        bad, msg = r, "repeats"
+    elif variant == "backwards":
+        delta = draw(st.sampled_from([1e-9, 5e-5, 1e-4, 1.0]))
+        rows[r] = repr(float(t[r - 1] - delta)) + sep + rows[r].split(sep, 1)[1]
+        bad, msg = r, "backwards"
+    elif variant == "reverse":
+        rows.reverse()
+        bad, msg = 1, "backwards"
+    elif variant == "append_block":
+        m = draw(st.integers(1, 20))
+        rows += rows[r - 1: r - 1 + m]
+        bad, msg = n, None
+    else:
+        perm = draw(st.permutations(range(n)))
+        rows = [rows[p] for p in perm]
+        bad = _time_oracle(np.asarray(t)[list(perm)])
+        msg = None
+        if bad is None:
+            return Case(k, f.rel, f.encode(head + rows), "same", what="shuffled: identity")
+    return Case(k, f.rel, f.encode(head + rows), "error_at", f.data_start + bad + 1,
+                message=msg, what=f"{variant} at row {r}")
+
+
+def _mme_time_stamps(draw, f, lines: list[str], k: str) -> Case:
+    """An ISO-MME channel's time base: a bad interval or sample count, or given twice."""
+    variant = draw(st.sampled_from(["interval", "dup_interval", "dup_t0", "nsamples"]))
+    if variant == "interval":
+        s = draw(st.sampled_from(["0", "0.0", "-1.000000E-04", "-0", "-5e-4", "0E+00"]))
+        return _mme_time_base(f, "Sampling interval", s, k)
+    if variant == "nsamples":
+        s = str(draw(st.sampled_from([349, 351, 0, 1, 700, 35])))
+        return _mme_time_base(f, "Number of samples", s, k)
+    key, values, same = (("Sampling interval", ["2.000000E-04", "1e-4", "0.0001", "5E-05"],
+                          1e-4) if variant == "dup_interval" else
+                         ("Time of first sample", ["-5.000000E-03", "0.0", "-1e-2",
+                                                   "-0.005"], -5e-3))
+    value = draw(st.sampled_from(values))
+    at = draw(st.integers(0, f.data_start))
+    orig = f.index(key)
+    lines.insert(at, f"{key:<28}:{value}")
+    what = f"{key} given twice ({value})"
+    if float(value) == same:
+        return Case(k, f.rel, f.encode(lines), "same", what=what)
+    second = max(at, orig + (1 if at <= orig else 0)) + 1
+    return Case(k, f.rel, f.encode(lines), "error_at", second, what=what,
+                message="given twice")
+
+
+def _ev5_channel_list(draw, valid: ValidTest, f, lines: list[str], k: str) -> Case:
+    """An EV5 header's channel or vehicle line given twice, or two channel lines swapped."""
+    variant = draw(st.sampled_from(["dup_channel", "dup_vehicle", "swap_channels"]))
+    inst = records(f, "INSTRUMENTATION")
+    if variant == "swap_channels":
+        a, b = draw(st.permutations(inst))[:2]
+        lines[a], lines[b] = lines[b], lines[a]
+        order = [int(lines[i].split("|")[1]) for i in inst]
+
+        def check(test, loaded):
+            assert [c.number for c in test.channels] == order
+            data_same(valid.reader)(test, loaded)
+        return Case(k, f.rel, f.encode(lines), "read", check=check, table=False,
+                    label="channel data unchanged", what="two channel lines swapped")
+    src = draw(st.sampled_from(inst)) if variant == "dup_channel" else records(
+        f, "VEHICLE")[0]
+    end = inst[-1] if variant == "dup_channel" else src
+    at = draw(st.integers(src + 1, end + 1))
+    lines.insert(at, lines[src])
+    return Case(k, f.rel, f.encode(lines), "error_at", at + 1, message="listed twice",
+                what=f"{variant} of line {src + 1}")
+
+
+def _chn_channel_list(draw, f, lines: list[str], k: str) -> Case:
+    """An ISO-MME channel list with two names swapped or one given twice."""
     names = [i for i, s in enumerate(lines) if s.startswith("Name of channel")]
     if draw(st.booleans()):
         a, b = draw(st.permutations(names))[:2]
