@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FormatError
+from ..metricspec import MK
 from .keys import FIT_KEYS, STUDY_KEYS, is_unset
 
 __all__ = ["Task", "Manifest", "read_manifest", "parse_manifest", "FIT_KEYS", "STUDY_KEYS"]
@@ -432,7 +433,7 @@ def _study(e: dict, label: str, base: Path, fit_cfg: dict, tasks: list, fail):
     chunk = e.get("chunk", DEFAULT_CHUNK)
     if chunk < 1:
         fail(f"chunk must be at least 1, got {chunk}", "chunk")
-    metric = e.get("metric", "max_crush_m")
+    metric = e.get("metric", MK.max_crush_m)
     from .catalog import POINT_COLUMNS
 
     if metric not in POINT_COLUMNS:

@@ -27,6 +27,7 @@ from typing import Any
 
 from ..errors import CrashLPMError, InputError
 from ..io.atomic import sigterm_as_interrupt
+from ..metricspec import MK
 from .catalog import Catalog
 from .executors import LOOPBACK, Choice, _Dask, _Serial, choose, security_of, warm_models
 from .manifest import Manifest, Task, read_manifest
@@ -309,7 +310,7 @@ def _execute(executor, todo, cat: Catalog, run_id: int, summary: BatchSummary,
         raise
 
 
-def write_surface(cat: Catalog, study: str, *, path, metric: str = "max_crush_m"
+def write_surface(cat: Catalog, study: str, *, path, metric: str = MK.max_crush_m
                   ) -> tuple[Path | None, str | None]:
     """Draw a study's response surface from the catalog (atomically).
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..metricspec import METRICS
+from ..metricspec import METRICS, MK
 from .common import (
     add_test_options,
     check_output,
@@ -29,9 +29,9 @@ from .help_text import ExamplesFormatter, examples
 
 #: (key, label, unit) of the printed table: the declared metrics of a pulse
 _ROWS = [(k, METRICS[k].label, METRICS[k].unit)
-         for k in ("max_crush_m", "time_of_max_crush_s", "rebound_velocity_mps", "delta_v_mps",
-                   "restitution", "peak_accel_g", "clip3ms_g", "olc_g", "asi", "asi_class",
-                   "thiv_kmh", "phd_g", "excursion_m", "excursion_time_s")]
+         for k in (MK.max_crush_m, MK.time_of_max_crush_s, MK.rebound_velocity_mps, MK.delta_v_mps,
+                   MK.restitution, MK.peak_accel_g, MK.clip3ms_g, MK.olc_g, MK.asi, MK.asi_class,
+                   MK.thiv_kmh, MK.phd_g, MK.excursion_m, MK.excursion_time_s)]
 
 
 def _conditioned_spread(test, channels, **options) -> dict:
@@ -162,7 +162,7 @@ def _print_summary(test, res, m: dict, filter_option: str) -> set:
     print(format_table(["metric", "value", "unit"], rows, align="lrl"))
     if m.get("excursion_reference") is not None:
         print(f"excursion relative to channel {m['excursion_reference']}")
-    elif "excursion_m" in shown:
+    elif MK.excursion_m in shown:
         print("excursion: no vehicle structure x channel to measure it against "
               "(give --reference N)")
     return shown
