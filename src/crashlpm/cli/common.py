@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "contact_time",
     "add_test_options",
     "load_test",
     "positive_float",
@@ -33,6 +34,18 @@ def finite_float(text: str) -> float:
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
+
+
+def contact_time(text: str):
+    """``--contact``: ``file`` (t = 0 of the file), ``detect`` (from the signal) or a
+    time in s."""
+    if text in ("file", "detect"):
+        return text
+    try:
+        return finite_float(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"expected 'file', 'detect' or a time in s, got {text!r}") from None
 
 
 def whole_number(minimum: int):

@@ -9,6 +9,7 @@ import time
 from .common import (
     add_model_flags,
     check_output,
+    contact_time,
     finite_float,
     model_options,
     positive_float,
@@ -88,16 +89,6 @@ def _nonnegative(text: str) -> float:
     return x
 
 
-def _contact(text: str):
-    if text in ("file", "detect"):
-        return text
-    try:
-        return finite_float(text)
-    except argparse.ArgumentTypeError:
-        raise argparse.ArgumentTypeError(
-            f"expected file, detect or a time in s, got {text!r}") from None
-
-
 def _scheme(text: str) -> str:
     if text not in ("verlet", "euler-seed", "rk4"):
         raise argparse.ArgumentTypeError(
@@ -109,7 +100,7 @@ def _scheme(text: str) -> str:
 #: argparse type of its option's text (None: a flag)
 KINDS = {
     "channel": str, "unit": _unit, "positive": positive_float, "number": finite_float,
-    "nonnegative": _nonnegative, "filter": str, "contact": _contact, "str": str, "int": int,
+    "nonnegative": _nonnegative, "filter": str, "contact": contact_time, "str": str, "int": int,
     "weights": _fixed, "window": str, "settings": _setting, "bounds": _bounds,
     "fixed": _fixed, "bool": None, "scheme": _scheme, "positive_list": positive_float,
 }

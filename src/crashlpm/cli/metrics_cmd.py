@@ -19,7 +19,7 @@ from ..metricspec import METRICS, MK
 from .common import (
     add_test_options,
     check_output,
-    finite_float,
+    contact_time,
     format_table,
     load_test,
     pick_channel,
@@ -48,16 +48,6 @@ def _conditioned_spread(test, channels, **options) -> dict:
            **spread(np.vstack([np.asarray(k.a[:n], float) for k in kins]))}
     out["t_span_s"] = [float(kins[0].t[0]), float(kins[0].t[n - 1])]
     return out
-
-
-def _contact(text: str):
-    if text in ("file", "detect"):
-        return text
-    try:
-        return finite_float(text)
-    except argparse.ArgumentTypeError:
-        raise argparse.ArgumentTypeError(
-            f"expected 'file', 'detect' or a time in s, got {text!r}") from None
 
 
 def _sign(text: str):
@@ -89,7 +79,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="vehicle channel for an occupant channel's excursion (default: the "
                    "first vehicle structure x accelerometer of its vehicle; none: no "
                    "excursion)")
-    p.add_argument("--contact", type=_contact, default="file", metavar="WHEN",
+    p.add_argument("--contact", type=contact_time, default="file", metavar="WHEN",
                    help="contact time: file (t = 0 of the file, default), detect, or seconds")
     p.add_argument("--sign", type=_sign, default="auto", metavar="S",
                    help="auto (default: make a frontal pulse negative), 1 or -1")
