@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..families import FAMILIES
 from ..io.test import ChannelInfo, CrashTest
 from ..metricspec import MK
 from ..units import kmh_to_mps
@@ -272,7 +273,7 @@ def run_metrics(result) -> list[dict]:
     from ..metrics import pulse_metrics
 
     bodies = result.bodies
-    if result.model == "two-vehicle":
+    if not FAMILIES[result.model].meets_barrier:  # two fronts in series
         b, tg = bodies
         pm = pair_metrics(result.t, b.a, tg.a, v1=b.speed_mps, v2=tg.speed_mps,
                           shares=(b.extra.get("crush_m"), tg.extra.get("crush_m")),
@@ -305,7 +306,7 @@ def barrier_force(result) -> dict | None:
     None for a model without a barrier (two vehicles)."""
     from ..models import model_from_dict
 
-    if result.model == "two-vehicle":
+    if not FAMILIES[result.model].meets_barrier:
         return None
     model = model_from_dict({"model": result.model, "model_options": result.options,
                              "parameters": result.parameters})

@@ -115,6 +115,13 @@ class Model:
     #: what mass2/speed2 mean, or None for one-mass models
     second_mass: ClassVar[str | None] = None
     second_speed: ClassVar[bool] = False
+    #: the structures that crush in a run (their crush: :meth:`front_crushes`)
+    front_names: ClassVar[tuple[str, ...]] = ("front",)
+
+    def front_crushes(self, res, params=None) -> dict[str, np.ndarray]:
+        """``{front: crush series, m}`` of a run: each structure of
+        :attr:`front_names` that crushes (the first body's crush against the barrier)."""
+        return {"front": np.asarray(res.bodies[0].x, float)}
 
     # -- parameters -------------------------------------------------------------------
     @property

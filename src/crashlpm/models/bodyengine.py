@@ -112,6 +112,16 @@ class BodyEngineModel(Model):
     name: ClassVar[str] = "body-engine"
     body_names: ClassVar[tuple[str, ...]] = ("body", "engine")
 
+
+    front_names: ClassVar[tuple[str, ...]] = ("front", "engine")
+
+    def front_crushes(self, res, params=None) -> dict[str, np.ndarray]:
+        """The body's front and, after its gap, the engine block's own crush."""
+        out = {"front": np.asarray(res.bodies[0].x, float)}
+        if len(res.bodies) > 1:
+            gap = float((params or {}).get("eg", 0.0) or 0.0)
+            out["engine"] = np.maximum(0.0, np.asarray(res.bodies[1].x, float) - gap)
+        return out
     def __post_init__(self) -> None:
         if self.variant not in ("piecewise", "linear", "cubic"):
             raise InputError(f"unknown body-engine variant {self.variant!r} "

@@ -166,6 +166,13 @@ class TwoVehicleModel(Model):
                         speeds=np.stack([v1, v2], axis=1),
                         args={"cb": cb, "ct": ct, "body": body})
 
+    front_names: ClassVar[tuple[str, ...]] = ("bullet", "target")
+
+    def front_crushes(self, res, params=None) -> dict[str, np.ndarray]:
+        """Each car's own crush of its front (the series node's split)."""
+        return {name: np.asarray(b.extra["crush_m"], float)
+                for name, b in zip(self.front_names, res.bodies)}
+
     def fronts(self, params, *, extrapolation: str = "linear"):
         """Both fronts' coefficients as the kernel runs them (bullet, target):
         :class:`~crashlpm.models.elements.ElementCoefficients` of one set per row of

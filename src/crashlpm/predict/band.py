@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..families import FAMILIES
 from ..metricspec import METRICS, MK, clip_band
 from .allowance import allowance, calibration_points, form_coefficient, widen
 from .result import METRIC_KEYS
@@ -165,7 +166,7 @@ def _envelope_band(row, model_name: str, softening: float | None = None
     fronts = [e for e in terms.values() if e.outside]
     if not fronts or not math.isfinite(cm):
         return out
-    if model_name == "two-vehicle":  # the mutual crush moves with each front's own
+    if not FAMILIES[model_name].meets_barrier:  # the mutual crush moves with each front's own
         lo = cm + sum(e.crush_low_m - e.crush_m for e in fronts)
         hi = cm + sum(e.crush_high_m - e.crush_m for e in fronts)
     else:

@@ -76,23 +76,12 @@ _TOL = 1e-3
 
 
 def _fronts_of(model) -> tuple[str, ...]:
-    if model.name == "two-vehicle":
-        return ("bullet", "target")
-    if model.name == "body-engine":
-        return (FRONT, "engine")
-    return (FRONT,)
+    return tuple(model.front_names)
 
 
 def _series(model, res, params: Mapping[str, float] | None) -> dict[str, np.ndarray]:
-    """``{front: crush series, m}`` of one run."""
-    if model.name == "two-vehicle":
-        return {name: np.asarray(b.extra["crush_m"], float)
-                for name, b in zip(("bullet", "target"), res.bodies)}
-    out = {FRONT: np.asarray(res.bodies[0].x, float)}
-    if model.name == "body-engine" and len(res.bodies) > 1:
-        gap = float((params or {}).get("eg", 0.0) or 0.0)
-        out["engine"] = np.maximum(0.0, np.asarray(res.bodies[1].x, float) - gap)
-    return out
+    """``{front: crush series, m}`` of one run (the model's own declaration)."""
+    return model.front_crushes(res, params)
 
 
 def front_crush(model, res, params: Mapping[str, float] | None = None) -> dict[str, float]:

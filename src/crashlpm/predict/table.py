@@ -11,6 +11,7 @@ import io
 import math
 from typing import Any
 
+from ..families import FAMILIES
 from ..metricspec import METRIC_KEYS, METRICS, MK, SWEEP_KEYS, heading
 
 __all__ = ["TABLE_COLUMNS", "CSV_COLUMNS", "BAND_COLUMNS", "parse_list", "table_rows", "csv_text", "row_marks",
@@ -136,7 +137,7 @@ def _ext_meaning(prediction, name: str) -> str:
 def table_rows(prediction) -> tuple[list[str], list[list[Any]]]:
     """``(headings, rows)`` of the terminal table, with a marks column."""
     heads = [h for _k, h in TABLE_COLUMNS]
-    two = prediction.model == "two-vehicle"
+    two = not FAMILIES[prediction.model].meets_barrier
     if two:  # a bullet's own displacement is not its crush: show the total crush
         heads[2], heads[3] = "crush (m)", "t crush (s)"
     banded = any(r.band is not None for r in prediction.rows)
