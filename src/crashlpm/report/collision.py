@@ -20,7 +20,8 @@ import numpy as np
 from ..metricspec import METRICS
 from ..units import G, kmh_to_mps
 from .figures import _legend, _plt, close
-from .fit_report import _svg, page
+from .figures import svg_text as _svg
+from .fit_report import page
 from .style import FIT_COLOURS, PALETTE
 
 __all__ = ["collision_sections", "build_collision_report", "write_collision_report"]

@@ -10,13 +10,15 @@ a legend, and every reference line is named in it.
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 
 from ..metricspec import MK
 from ..units import G, mps_to_kmh
 from .style import EXCLUDED_LABEL, PALETTE, SPEED_COLOURS, asi_class_label, speed_text
 
-__all__ = ["kinematics_figure", "curves_figure", "force_crush_figure",
+__all__ = ["svg_text", "kinematics_figure", "curves_figure", "force_crush_figure",
            "sweep_figure", "history_figure", "pulses_figure",
            "pulses_compare_figure", "barrier_figure", "ASI_BANDS"]
 
@@ -37,6 +39,18 @@ def _plt():
 def close(fig) -> None:
     """Release a figure that is not kept."""
     _plt().close(fig)
+
+
+def svg_text(fig) -> str:
+    """The figure as inline SVG, its text as text (a legend the page can be searched
+    for, and that a browser renders in the page's font)."""
+    import matplotlib
+
+    buf = io.StringIO()
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        fig.savefig(buf, format="svg", bbox_inches="tight")
+    text = buf.getvalue()
+    return text[text.find("<svg"):]
 
 
 def _legend(ax, **kw) -> None:

@@ -26,6 +26,7 @@ from .. import __version__
 from ..metricspec import MK
 from . import figures as F
 from .characteristics import characteristics_figure, front_characteristics_figure
+from .figures import svg_text as _svg
 from .fitdata import DEFAULT_SWEEP_KMH, FitData, prepare_fit_data
 from .loadcell import front_structure_section
 from .style import PALETTE, UNITS_LINE, si_text
@@ -71,18 +72,6 @@ class FitReport:
 
         for fig in self.figures.values():
             plt.close(fig)
-
-
-def _svg(fig) -> str:
-    """The figure as inline SVG, its text as text (a legend the page can be searched
-    for, and that a browser renders in the page's font)."""
-    import matplotlib
-
-    buf = io.StringIO()
-    with matplotlib.rc_context({"svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", bbox_inches="tight")
-    text = buf.getvalue()
-    return text[text.find("<svg"):]
 
 
 def build_fit_report(fit, *, speeds_kmh: Sequence[float] | None = None,

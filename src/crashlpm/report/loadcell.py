@@ -33,13 +33,13 @@ load-cell comparison.
 from __future__ import annotations
 
 import html
-import io
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..metricspec import MK
+from .figures import svg_text as _svg
 
 __all__ = ["LoadCellComparison", "LoadCellSection", "compare_load_cells", "load_cell_figure",
            "load_cell_section", "crush_work_html", "front_structure_section"]
@@ -190,16 +190,6 @@ def load_cell_figure(cmp: LoadCellComparison):
     _legend(ax)
     fig.tight_layout()
     return fig
-
-
-def _svg(fig) -> str:
-    import matplotlib
-
-    buf = io.StringIO()
-    with matplotlib.rc_context({"svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", bbox_inches="tight")
-    text = buf.getvalue()
-    return text[text.find("<svg"):]
 
 
 @dataclass(frozen=True)
