@@ -147,56 +147,17 @@ def predict(fit, *, speeds_kmh=None, speeds_mps=None, masses_kg=None, points=Non
             duration_s: float | None = None, scheme: str | None = None,
             dt_s: float | None = None, crush_limit_m: float | None = None,
             band: bool = True, tested_crush_m=None) -> Prediction:
-    """Run a calibrated model at other speeds and masses.
+    """Run a calibrated model at other speeds and masses: the work behind
+    :func:`crashlpm.predict.predict`, whose docstring states the parameters,
+    what it returns and raises (it forwards every one of them here).
 
     Parameters
     ----------
-    fit : Fit, str, PathLike or mapping
-        A :class:`~crashlpm.calibrate.Fit`, or a fit file (``crashlpm
-        fit``'s, or one written by hand with ``model``, ``parameters``,
-        ``mass_kg`` and ``speed_kmh``) or its content.
-    speeds_kmh, speeds_mps : float or sequence of float
-        Impact speeds of the first body, km/h or m/s (> 0; one of them).
-    masses_kg : float or sequence of float, optional
-        Masses of the first body, kg (default: the fit's). With several
-        speeds and masses every combination is run (mass-major).
-    points : sequence of (mass_kg, speed_kmh) pairs, optional
-        Instead of ``speeds_kmh`` and ``masses_kg``: the runs as given, in
-        order (a random or Latin-hypercube sample of a parameter study).
-    extrapolation : {"linear-floor", "linear", "hold"}, optional
-        Rule beyond the piecewise lines' ends (default
-        :data:`~crashlpm.predict.rules.DEFAULT_EXTRAPOLATION`).
-    speed2_kmh, speed2_mps, mass2_kg : float, optional
-        Second body (occupant, target vehicle, compartment): default the
-        fit file's. The speed only for ``two-vehicle`` (default 0).
-    duration_s : float, optional
-        Length of every run, s (default 0.2 s, or three times the fit's
-        model tm scaled by ``sqrt(m / m_cal)`` when that is longer).
-    scheme : {"verlet", "euler-seed", "rk4"}, optional
-        Default: the calibration's.
-    dt_s : float, optional
-        Step, s (default: the fit's ``dt_s``, else 1e-4 s).
-    crush_limit_m : float, optional
-        Crush beyond which a run counts as diverged (default 3 m).
-    band : bool
-        Run the fit's ensemble too (when it has one) and give every row a
-        ``band``, ``{metric key: (low, high)}`` over the ensemble (see
-        :mod:`crashlpm.predict.band`).
     tested_crush_m : mapping, optional
         ``{front: m}``, the largest crush of the calibration tests that the
         rows' ``envelope`` compares with (default: the fit's own,
-        :func:`crashlpm.predict.envelope.tested_crush`).
-
-    Returns
-    -------
-    Prediction
-        A row per speed and mass; rows that diverged have NaN metrics and
-        a warning (never an exception).
-
-    Raises
-    ------
-    InputError, FormatError, ParameterError
-        for a bad fit file or bad options (naming which).
+        :func:`crashlpm.predict.envelope.tested_crush`); the band's member runs
+        pass the fit's, so that every member is held to the same envelope.
     """
     from ..models import DEFAULT_CRUSH_LIMIT, SCHEMES
     from ..models.checks import time_grid
