@@ -23,6 +23,18 @@ from harness import ModelSpec, NotAvailable, TestFile, calibrate_on
 CAL_CLOSING_KMH = 56.0
 
 
+def _calibrate(path, opts, model: str, *, seed: int, settings, backend: str, base: dict):
+    """``(fit, None)``, or ``(None, result)`` of a fit that was skipped or failed: a
+    failed fit is a result of the study, not a crash of it."""
+    try:
+        return calibrate_on([TestFile(str(path), opts)], ModelSpec.parse(model), seed=seed,
+                            settings=settings, backend=backend), None
+    except NotAvailable as exc:
+        return None, {**base, "status": "skipped", "note": str(exc)}
+    except Exception as exc:
+        return None, {**base, "status": "failed", "note": f"{type(exc).__name__}: {exc}"}
+
+
 def run_v2v(model: str, *, seed: int, settings: dict | None, work: Path,
             backend: str = "api") -> dict:
     """Calibrate ``model`` on the 56 km/h v2v test and compare every prediction."""
@@ -33,13 +45,10 @@ def run_v2v(model: str, *, seed: int, settings: dict | None, work: Path,
     path = work / f"v2v_{CAL_CLOSING_KMH:g}kmh_s{seed}.csv"
     opts = ref.write_test(path, half, speed2_kmh=half, seed=seed)
     base = {"ref": ref.name, "model": model, "seed": seed}
-    try:
-        fit = calibrate_on([TestFile(str(path), opts)], ModelSpec.parse(model), seed=seed,
-                           settings=settings, backend=backend)
-    except NotAvailable as exc:
-        return {**base, "status": "skipped", "note": str(exc)}
-    except Exception as exc:  # a failed fit is a result, not a crash of the study
-        return {**base, "status": "failed", "note": f"{type(exc).__name__}: {exc}"}
+    fit, failed = _calibrate(path, opts, model, seed=seed, settings=settings,
+                             backend=backend, base=base)
+    if failed is not None:
+        return failed
     rows = []
     for closing in references.V2V_SPEEDS_KMH:
         for ratio in references.V2V_MASS_RATIOS:
@@ -91,13 +100,10 @@ def run_v2v_parked(model: str = "two-vehicle", *, seed: int, settings: dict | No
     path = work / f"v2v_parked_{PARKED_CAL_KMH:g}kmh_s{seed}.csv"
     opts = ref.write_test(path, PARKED_CAL_KMH, speed2_kmh=0.0, seed=seed)
     base = {"ref": ref.name, "model": model, "seed": seed}
-    try:
-        fit = calibrate_on([TestFile(str(path), opts)], ModelSpec.parse(model), seed=seed,
-                           settings=settings, backend=backend)
-    except NotAvailable as exc:
-        return {**base, "status": "skipped", "note": str(exc)}
-    except Exception as exc:  # a failed fit is a result, not a crash of the study
-        return {**base, "status": "failed", "note": f"{type(exc).__name__}: {exc}"}
+    fit, failed = _calibrate(path, opts, model, seed=seed, settings=settings,
+                             backend=backend, base=base)
+    if failed is not None:
+        return failed
     on_bounds = [w for w in fit.get("warnings", []) if "bound" in w]
     rows = []
     for v in PARKED_SPEEDS_KMH:
