@@ -1,6 +1,6 @@
 """Extrapolation rules: what a piecewise line does beyond the calibrated range.
 
-A piecewise element (seed 000 Eq 5) has a stiffness line ``k(x)`` through
+A piecewise element (Munyazikwiye et al. 2018, Eq 5) has a stiffness line ``k(x)`` through
 ``(0, k1), (x1, k2), ..., (x(n+1), k(n+2))`` and a damping line ``c(v)``
 through ``(0, c1), ..., (v(n+1), c(n+2))``. Calibration fixes the line
 ends at the test's maximum crush and impact speed (``x(n+1) = Cm``,
@@ -8,9 +8,9 @@ ends at the test's maximum crush and impact speed (``x(n+1) = Cm``,
 the points they were fitted on. Three named rules say how:
 
 ``"linear"``
-    Seed 000 Eq 6: the end points are dropped and the first and last
+    Munyazikwiye et al. 2018, Eq 6: the end points are dropped and the first and last
     segments continue without limit. This is how calibration runs the
-    model, and the seed's rule. A falling end segment (the seed's
+    model, and the paper's rule. A falling end segment (the paper's
     FEM-calibrated damping falls from ``c3`` = 38812 to ``c4`` = 5703
     N*s/m between 8.29 m/s and 56 km/h) crosses zero not far beyond the
     end (at 16.8 m/s = 60.5 km/h there); the engine then clamps the value
@@ -25,7 +25,7 @@ the points they were fitted on. Three named rules say how:
     value: ``k(x) = max(k_linear(x), k(n+2))`` for ``x > x(n+1)``, the same
     for ``c(v)`` above ``v(n+1)``. A rising end segment continues as in
     the seed (the stiffening of a front structure that stacks up, which
-    the seed's predictions at 64 and 72 km/h rely on); a falling one is
+    the paper's predictions at 64 and 72 km/h rely on); a falling one is
     held at its end value. Below the lower end it is linear, as
     calibration ran it.
 

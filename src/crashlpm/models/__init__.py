@@ -11,7 +11,7 @@ calibration). Every family of the spec's section 4:
 ``kelvin-linear``    ``m x'' = -k x - c x'``
 ``kelvin-cubic``     ``k x + kn x^3``, ``c x' + cn x'^3`` (Munyazikwiye et al. 2016)
 ``kelvin-piecewise`` piecewise-linear ``k(x)``, ``c(v)``, any breakpoints
-                     (seed 000 Eq 5)
+                     (Munyazikwiye et al. 2018, Eq 5)
 ``front-structure``  tabulated crush force ``f0..fn``, Cowper-Symonds
                      rate factor, elasto-plastic unloading ``ku``
 ``occupant``         vehicle + occupant, restraint slack (seeds 002, 003)

@@ -173,7 +173,7 @@ def get_model(name: str, **options: Any) -> Model:
 
 #: options ``crashlpm fit`` gives a model when the user shapes none of them: the
 #: two-mass models fit with an elasto-plastic vehicle element, as a crushed
-#: front unloads, and the occupant model fits its restraint slack (the seeds'
+#: front unloads, and the occupant model fits its restraint slack (the papers'
 #: elastic forms stay the models' own defaults)
 FIT_DEFAULTS: dict[str, dict[str, Any]] = {
     "occupant": {"variant": "front", "slack_m": "fit"},
